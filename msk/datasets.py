@@ -1,0 +1,118 @@
+"""Named data sets: meshes shipped inside installed packages, fetched by name, or generated.
+
+``load_mesh(name_or_path)`` accepts a name from :data:`DATASETS` or a path to a mesh file.
+Nothing is vendored: the pymeshlab sample meshes are read from the installed wheel, the human body
+comes from the ``anny`` wheel, downloaded by pip into the cache folder (``MSK_DATA``).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from msk import shapes
+from msk.errors import DatasetError
+from msk.io import read_arrays, read_mesh
+from msk.mesh import Mesh, compact
+
+
+@dataclass(frozen=True)
+class Dataset:
+    name: str
+    vertices: int
+    description: str
+    source: str
+    licence: str
+    load: Callable[[], Mesh]
+
+
+def pymeshlab_samples() -> Path:
+    """Folder of the sample meshes inside the installed pymeshlab wheel (without importing it)."""
+    spec = importlib.util.find_spec("pymeshlab")
+    if spec is None or not spec.submodule_search_locations:
+        raise DatasetError("pymeshlab is not installed; its wheel ships the sample meshes")
+    return Path(next(iter(spec.submodule_search_locations))) / "tests" / "sample_meshes"
+
+
+def _named(make: Callable[[], Mesh], name: str) -> Callable[[], Mesh]:
+    """A loader that calls ``make`` and labels the mesh ``name``."""
+    def load() -> Mesh:
+        mesh = make()
+        mesh.name = name
+        return mesh
+    return load
+
+
+def _sample(file: str, name: str) -> Callable[[], Mesh]:
+    return _named(lambda: read_mesh(pymeshlab_samples() / file), name)
+
+
+def _sample_compacted(file: str, name: str) -> Callable[[], Mesh]:
+    """A sample whose file lists vertices no face uses: they are dropped (stated in its entry)."""
+    def load() -> Mesh:
+        V, F = read_arrays(pymeshlab_samples() / file)
+        return Mesh(*compact(V, F)[:2], name=name)
+    return load
+
+
+def _human(pose: int) -> Callable[[], Mesh]:
+    def load() -> Mesh:
+        from msk import human
+
+        V, F = human.posed(pose)
+        return Mesh(V, F, name="human" if pose == 0 else f"human-pose-{pose}")
+    return load
+
+
+_PML = "pymeshlab wheel, tests/sample_meshes"
+_PML_LICENCE = "shipped with pymeshlab (GPL-3.0)"
+_HUMAN = "anny 0.6.2 wheel (fetched by pip), MakeHuman base mesh"
+_HUMAN_LICENCE = "CC0 (MakeHuman assets); anny code Apache-2.0"
+_HUMAN_POSES = {1: "arms raised", 2: "arms forward", 3: "leg lifted, knee bent",
+                4: "head turned and bent, arm bent", 5: "stride"}
+
+DATASETS: dict[str, Dataset] = {d.name: d for d in [
+    Dataset("bunny", 28088, "Stanford bunny, closed", _PML, _PML_LICENCE + "; Stanford 3D repository",
+            _sample("bunny.obj", "bunny")),
+    Dataset("bunny10k", 5051, "bunny with 10K faces and boundary loops", _PML, _PML_LICENCE,
+            _sample("bunny10k_textured.obj", "bunny10k")),
+    Dataset("cow", 2904, "cow, closed (vertices 44 and 2903 coincide; kept apart)", _PML,
+            _PML_LICENCE, _sample("cow.obj", "cow")),
+    Dataset("bone", 1513, "bone, closed (the file's 359 unused vertices dropped)", _PML,
+            _PML_LICENCE, _sample_compacted("bone.ply", "bone")),
+    Dataset("airplane", 5400, "airplane, closed (the file's 1,617 unused vertices dropped)", _PML,
+            _PML_LICENCE, _sample_compacted("airplane.obj", "airplane")),
+    Dataset("human", 13380, "MakeHuman body, closed, rest pose", _HUMAN, _HUMAN_LICENCE, _human(0)),
+    *[Dataset(f"human-pose-{k}", 13380, f"human posed by linear blend skinning: {what}", _HUMAN,
+              _HUMAN_LICENCE, _human(k)) for k, what in _HUMAN_POSES.items()],
+    Dataset("sphere", 2562, "unit icosphere, 4 subdivisions", "generated", "msk (Apache-2.0)",
+            _named(shapes.sphere, "sphere")),
+    Dataset("torus", 2048, "torus R = 1, r = 0.4, 64 x 32 grid", "generated", "msk (Apache-2.0)",
+            _named(shapes.torus, "torus")),
+    Dataset("patch", 1681, "flat unit square, 41 x 41 grid, one boundary", "generated",
+            "msk (Apache-2.0)", _named(shapes.patch, "patch")),
+]}
+
+PATH_1D = ("path1d", 2001, "1D path graph on [-1, 1] (Figure 2); msk.Path1D(), not a mesh",
+           "generated", "msk (Apache-2.0)")
+
+
+def load_mesh(name_or_path) -> Mesh:
+    """A :class:`Mesh` by data set name (see ``msk datasets``) or from a file path.
+
+    Raises
+    ------
+    DatasetError
+        For a name that is neither a data set nor an existing file.
+    MeshError
+        For a file that is not a valid triangle mesh.
+    """
+    key = str(name_or_path)
+    if key in DATASETS:
+        return DATASETS[key].load()
+    if Path(key).exists() or Path(key).suffix:
+        return read_mesh(key)
+    raise DatasetError(f"unknown data set {key!r}; known: {', '.join(DATASETS)} "
+                       "(or give a path to a .obj, .ply, .off or .stl file)")

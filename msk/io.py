@@ -1,0 +1,163 @@
+"""Reading and writing meshes and per-vertex values.
+
+Reading keeps the file's vertex order exactly: no merging of coincident vertices, no reordering,
+no removal of anything (an invalid mesh raises :class:`msk.MeshError`, naming the file).
+Writing goes to a temporary name in the target folder and is renamed when complete.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from msk.errors import MeshError
+from msk.mesh import Mesh
+
+READ_FORMATS = (".obj", ".ply", ".off", ".stl")
+
+
+def read_mesh(path) -> Mesh:
+    """Read a triangle mesh from ``.obj``, ``.ply``, ``.off`` or ``.stl`` and validate it.
+
+    STL stores each triangle's corners separately; they are joined by exact position (the only
+    format where msk merges vertices, since it has no shared vertices to preserve).
+    """
+    V, F = read_arrays(path)
+    return Mesh(V, F, name=str(path))
+
+
+def read_arrays(path) -> tuple[np.ndarray, np.ndarray]:
+    """``(V, F)`` as stored in a mesh file, not validated (see :func:`read_mesh`)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MeshError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix not in READ_FORMATS:
+        raise MeshError(f"{path}: unsupported format {suffix!r}; msk reads {', '.join(READ_FORMATS)}")
+    try:
+        if suffix == ".obj":
+            V, F = _read_obj(path)
+        else:
+            V, F = _read_meshio(path)
+    except MeshError:
+        raise
+    except Exception as exc:  # a parser's own error, reported with the file name
+        raise MeshError(f"{path}: cannot be read as a triangle mesh ({exc})") from exc
+    return V, F
+
+
+def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    vertices: list[list[float]] = []
+    faces: list[list[int]] = []
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for lineno, line in enumerate(fh, 1):
+            if line.startswith("v "):
+                vertices.append([float(x) for x in line.split()[1:4]])
+            elif line.startswith("f "):
+                corners = [int(tok.split("/")[0]) for tok in line.split()[1:]]
+                if len(corners) != 3:
+                    raise MeshError(f"{path}:{lineno}: face {len(faces)} has {len(corners)} "
+                                    "corners; msk needs triangles")
+                n = len(vertices)
+                faces.append([c - 1 if c > 0 else n + c for c in corners])
+    if not faces:
+        raise MeshError(f"{path}: no faces found")
+    return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
+
+
+def _read_meshio(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    import meshio
+
+    m = meshio.read(path)
+    kinds = {c.type for c in m.cells}
+    if kinds - {"triangle", "vertex"}:
+        raise MeshError(f"{path}: has {sorted(kinds - {'triangle', 'vertex'})} cells; "
+                        "msk needs triangles")
+    F = np.concatenate([c.data for c in m.cells if c.type == "triangle"])
+    V = np.asarray(m.points, dtype=np.float64)
+    if V.shape[1] == 2:
+        V = np.column_stack([V, np.zeros(len(V))])
+    if path.suffix.lower() == ".stl":
+        V, inverse = np.unique(V, axis=0, return_inverse=True)
+        F = inverse.reshape(-1)[F]
+    return V, F
+
+
+@contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` only if the block succeeds."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_values(path, values, mesh: Mesh | None = None) -> None:
+    """Write per-vertex ``values`` (n,) to ``.npy``, ``.csv`` (``vertex,value``) or ``.ply``.
+
+    ``.ply`` needs ``mesh``: it stores the mesh with the value as vertex ``quality`` (MeshLab's
+    per-vertex scalar) and as colours in the paper's legend.
+    """
+    path = Path(path)
+    values = np.asarray(values, dtype=np.float64)
+    suffix = path.suffix.lower()
+    if suffix not in (".npy", ".csv", ".ply"):
+        raise ValueError(f"{path}: unsupported output format {suffix!r}; use .ply, .npy or .csv")
+    if suffix == ".ply":
+        if mesh is None:
+            raise ValueError(f"{path}: writing .ply needs the mesh")
+        if values.shape != (mesh.n_vertices,):
+            raise ValueError(f"{path}: {values.shape} values for {mesh.n_vertices} vertices")
+    with atomic_path(path) as tmp:
+        if suffix == ".npy":
+            with open(tmp, "wb") as fh:
+                np.save(fh, values)
+        elif suffix == ".csv":
+            with open(tmp, "w") as fh:
+                fh.write("vertex,value\n")
+                for i, v in enumerate(values.tolist()):
+                    fh.write(f"{i},{v!r}\n")
+        else:
+            _write_ply(tmp, mesh, values)
+
+
+def write_ply(path, mesh: Mesh, values=None) -> None:
+    """Write ``mesh`` as binary PLY, with ``values`` as vertex quality and colours if given."""
+    with atomic_path(path) as tmp:
+        _write_ply(tmp, mesh, values)
+
+
+def _write_ply(path: Path, mesh: Mesh, values) -> None:
+    from msk.colormap import paper_colors
+
+    n, m = mesh.n_vertices, mesh.n_faces
+    fields = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
+    header = ["ply", "format binary_little_endian 1.0", f"element vertex {n}",
+              "property float x", "property float y", "property float z"]
+    if values is not None:
+        fields += [("red", "u1"), ("green", "u1"), ("blue", "u1"), ("quality", "<f4")]
+        header += ["property uchar red", "property uchar green", "property uchar blue",
+                   "property float quality"]
+    header += [f"element face {m}", "property list uchar int vertex_indices", "end_header"]
+    vert = np.empty(n, dtype=fields)
+    vert["x"], vert["y"], vert["z"] = mesh.V.T
+    if values is not None:
+        rgb = np.round(paper_colors(values) * 255).astype(np.uint8)
+        vert["red"], vert["green"], vert["blue"] = rgb.T
+        vert["quality"] = values
+    face = np.empty(m, dtype=[("k", "u1"), ("v", "<i4", (3,))])
+    face["k"], face["v"] = 3, mesh.F
+    with open(path, "wb") as fh:
+        fh.write(("\n".join(header) + "\n").encode("ascii"))
+        fh.write(vert.tobytes())
+        fh.write(face.tobytes())

@@ -1,0 +1,85 @@
+"""Discrete operators on a triangle mesh ``(V, F)``: the cotangent Laplacian and Voronoi areas.
+
+The Laplace-Beltrami operator is ``W^-1 L`` with ``W = diag(vertex_areas(V, F))``; integrals of a
+vertex function ``f`` are ``vertex_areas(V, F) @ f`` (design: Meyer et al. 2003).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(m,) areas of the triangles ``F`` of ``V``."""
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+
+
+def _corner_cotangents(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(m, 3) cotangent of the angle at each corner of each triangle."""
+    cot = np.empty(F.shape, dtype=np.float64)
+    for c in range(3):
+        a = V[F[:, (c + 1) % 3]] - V[F[:, c]]
+        b = V[F[:, (c + 2) % 3]] - V[F[:, c]]
+        cot[:, c] = (a * b).sum(axis=1) / np.linalg.norm(np.cross(a, b), axis=1)
+    return cot
+
+
+def cotan_laplacian(V, F) -> sp.csc_matrix:
+    """The conformal cotangent Laplacian.
+
+    Parameters
+    ----------
+    V : (n, 3) float array
+    F : (m, 3) int array
+
+    Returns
+    -------
+    L : (n, n) scipy.sparse.csc_matrix
+        ``L[i, j] = -(cot a_ij + cot b_ij) / 2`` for an edge ij (one term on a boundary edge), the
+        diagonal makes rows sum to zero. Symmetric positive semidefinite (libigl's ``-cotmatrix``).
+        Units: none (scale invariant).
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    n = len(V)
+    cot = _corner_cotangents(V, F)
+    # the corner c faces the edge between corners c+1 and c+2
+    i = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
+    j = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
+    w = -0.5 * np.concatenate([cot[:, 0], cot[:, 1], cot[:, 2]])
+    off = sp.coo_matrix((w, (i, j)), shape=(n, n))
+    off = off + off.T
+    diag = -np.asarray(off.sum(axis=1)).ravel()
+    return (off + sp.diags(diag)).tocsc()
+
+
+def vertex_areas(V, F) -> np.ndarray:
+    """Mixed Voronoi vertex areas of Meyer et al. 2003 (libigl's ``massmatrix(..., VORONOI)``).
+
+    A non-obtuse triangle gives each corner its Voronoi region ``(|e_b|^2 cot b + |e_c|^2 cot c)/8``;
+    an obtuse triangle gives half its area to the obtuse corner and a quarter to each other corner.
+
+    Returns
+    -------
+    w : (n,) float64
+        Area per vertex (units of ``V`` squared); ``w.sum()`` is the surface area.
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    cot = _corner_cotangents(V, F)
+    sq = np.stack([((V[F[:, (c + 1) % 3]] - V[F[:, (c + 2) % 3]]) ** 2).sum(axis=1)
+                   for c in range(3)], axis=1)       # squared length of the edge opposite corner c
+    A = face_areas(V, F)
+    share = np.empty(F.shape, dtype=np.float64)
+    for c in range(3):
+        c1, c2 = (c + 1) % 3, (c + 2) % 3
+        share[:, c] = (sq[:, c1] * cot[:, c1] + sq[:, c2] * cot[:, c2]) / 8.0
+    obtuse = cot < 0                                  # cot < 0 exactly when the angle > 90 degrees
+    any_obtuse = obtuse.any(axis=1)
+    share[any_obtuse] = np.where(obtuse[any_obtuse], 0.5, 0.25) * A[any_obtuse, None]
+    w = np.zeros(len(V))
+    np.add.at(w, F.ravel(), share.ravel())
+    return w
