@@ -117,7 +117,7 @@ def write_values(path, values, mesh: Mesh | None = None) -> None:
         if mesh is None:
             raise ValueError(f"{path}: writing .ply needs the mesh")
         if values.shape != (mesh.n_vertices,):
-            raise ValueError(f"{path}: {values.shape} values for {mesh.n_vertices} vertices")
+            raise ValueError(f"{path}: {values.size} values for {mesh.n_vertices} vertices")
     with atomic_path(path) as tmp:
         if suffix == ".npy":
             with open(tmp, "wb") as fh:

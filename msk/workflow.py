@@ -1,0 +1,92 @@
+"""Helpers shared by the workflow's scripts (``experiments/``): logging, atomic tables, provenance."""
+
+from __future__ import annotations
+
+import json
+import os
+import logging
+import platform
+import subprocess
+import sys
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from msk.io import atomic_path
+from msk.mesh import Mesh
+
+PACKAGES = ["msk", "numpy", "scipy", "cvxpy", "clarabel", "osqp", "pymeshlab",
+            "fast-simplification", "pandas", "matplotlib", "snakemake"]
+
+
+def start_log(snakemake) -> logging.Logger:
+    """Send this rule's log records and warnings to its ``log:`` file."""
+    logging.basicConfig(filename=str(snakemake.log[0]), filemode="w", level=logging.INFO,
+                        format="%(asctime)s %(levelname)s %(message)s", force=True)
+    logging.captureWarnings(True)
+    return logging.getLogger(snakemake.rule)
+
+
+def save_mesh(path, mesh: Mesh) -> None:
+    """Store a mesh as ``.npz`` (V, F, name), atomically."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, V=mesh.V, F=mesh.F, name=mesh.name)
+
+
+def load_saved_mesh(path) -> Mesh:
+    with np.load(path) as data:
+        return Mesh(data["V"], data["F"], name=str(data["name"]))
+
+
+def write_table(df, csv_path, md_path=None, *, floatfmt: str = ".4g") -> None:
+    """Write a tidy table as CSV, and as Markdown for the report; both atomically."""
+    with atomic_path(csv_path) as tmp:
+        df.to_csv(tmp, index=False)
+    if md_path is not None:
+        with atomic_path(md_path) as tmp:
+            Path(tmp).write_text(df.to_markdown(index=False, floatfmt=floatfmt) + "\n")
+
+
+def save_figure(fig, path, dpi: int = 150) -> None:
+    """Save a matplotlib figure as PNG, atomically."""
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight", facecolor="white")
+
+
+def provenance(config: dict) -> dict:
+    """Commit (and whether the tree had changes), config, date, machine and package versions."""
+    def git(*args):
+        try:
+            return subprocess.run(["git", *args], capture_output=True, text=True,
+                                  check=True).stdout.strip()
+        except (OSError, subprocess.CalledProcessError):
+            return None
+
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    cpu = platform.processor() or platform.machine()
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
+                   if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "uncommitted_changes": bool(git("status", "--porcelain", "--untracked-files=no")),
+        "date_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "machine": {"host": platform.node(), "cpu": cpu, "cores": os.cpu_count(),
+                    "system": platform.platform(), "python": sys.version.split()[0]},
+        "versions": versions,
+        "config": config,
+    }
+
+
+def write_json(path, data) -> None:
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(data, indent=2, default=str) + "\n")

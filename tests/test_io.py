@@ -1,0 +1,128 @@
+"""Reading keeps the file's vertex order; writing is atomic and reads back."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import msk
+from msk import MeshError
+from msk.io import read_mesh, write_ply, write_values
+
+
+def _obj_text(V, F, *, negative=False):
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in V.tolist()]
+    n = len(V)
+    for f in F.tolist():
+        idx = [i - n if negative else i + 1 for i in f]
+        lines.append("f " + " ".join(f"{i}/{i}/{i}" for i in idx))
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("negative", [False, True])
+def test_obj_round_trip_preserves_order_exactly(tmp_path, negative):
+    mesh = msk.load_mesh("cow")
+    rng = np.random.default_rng(0)
+    perm = rng.permutation(mesh.n_vertices)            # a vertex order no sorting would produce
+    inverse = np.argsort(perm)
+    V, F = mesh.V[perm], inverse[mesh.F]
+    path = tmp_path / "cow.obj"
+    path.write_text(_obj_text(V, F, negative=negative))
+    back = read_mesh(path)
+    np.testing.assert_array_equal(back.V, V)
+    np.testing.assert_array_equal(back.F, F)
+
+
+def test_ply_and_off_and_stl_read_back(tmp_path):
+    import meshio
+
+    mesh = msk.sphere(2)
+    for suffix in [".ply", ".off"]:
+        path = tmp_path / f"s{suffix}"
+        meshio.write(path, meshio.Mesh(mesh.V, [("triangle", mesh.F)]))
+        back = read_mesh(path)
+        np.testing.assert_allclose(back.V, mesh.V, atol=1e-6)
+        np.testing.assert_array_equal(back.F, mesh.F)
+    path = tmp_path / "s.stl"
+    meshio.write(path, meshio.Mesh(mesh.V, [("triangle", mesh.F)]))
+    back = read_mesh(path)                              # STL: corners joined by position
+    assert back.n_vertices == mesh.n_vertices and back.n_faces == mesh.n_faces
+    assert back.area == pytest.approx(mesh.area, rel=1e-5)
+
+
+def test_quad_face_is_reported_with_file_and_line(tmp_path):
+    path = tmp_path / "quad.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
+    with pytest.raises(MeshError, match=r"quad.obj:5: face 0 has 4 corners"):
+        read_mesh(path)
+
+
+def test_unknown_name_and_missing_file():
+    with pytest.raises(msk.DatasetError, match="unknown data set 'nope'"):
+        msk.load_mesh("nope")
+    with pytest.raises(MeshError, match="no such file"):
+        msk.load_mesh("/nonexistent/x.obj")
+
+
+def test_write_ply_with_values_reads_back_in_meshlab_layout(tmp_path):
+    import meshio
+
+    mesh = msk.sphere(1)
+    values = mesh.V[:, 2].copy()
+    path = tmp_path / "k.ply"
+    write_values(path, values, mesh)
+    back = meshio.read(path)
+    np.testing.assert_allclose(back.points, mesh.V, atol=1e-6)
+    np.testing.assert_allclose(back.point_data["quality"], values, atol=1e-6)
+    top = np.argmax(values)
+    red, blue = (np.asarray(back.point_data[c]).view(np.uint8) for c in ("red", "blue"))  # meshio reads uchar as int8
+    assert red[top] > 100 and blue[top] < 50 and blue[np.argmin(values)] > 100
+
+
+def test_npy_csv_round_trip(tmp_path):
+    values = np.random.default_rng(1).normal(size=50)
+    write_values(tmp_path / "v.npy", values)
+    np.testing.assert_array_equal(np.load(tmp_path / "v.npy"), values)
+    write_values(tmp_path / "v.csv", values)
+    data = np.loadtxt(tmp_path / "v.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(data[:, 1], values)
+    np.testing.assert_array_equal(data[:, 0], np.arange(50))
+
+
+def test_failed_write_leaves_nothing_behind(tmp_path):
+    mesh = msk.sphere(1)
+    with pytest.raises(ValueError, match="3 values for 42 vertices"):
+        write_values(tmp_path / "bad.ply", np.zeros(3), mesh)
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(ValueError):                     # fails half-way through writing
+        write_ply(tmp_path / "bad2.ply", mesh, values=np.zeros((42, 2)))
+    assert list(tmp_path.iterdir()) == []
+
+
+def _msk(*args):
+    return subprocess.run([sys.executable, "-m", "msk.cli", *args], capture_output=True, text=True)
+
+
+def test_cli_info_and_errors(tmp_path):
+    out = _msk("info", "cow", "--json")
+    assert out.returncode == 0
+    import json
+
+    info = json.loads(out.stdout)
+    mesh = msk.load_mesh("cow")
+    assert info["vertices"] == 2904 and info["area"] == pytest.approx(mesh.area)
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    out = _msk("info", str(bad))
+    assert out.returncode == 2
+    assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+    assert "bad.obj" in out.stderr and "face 0 refers to vertex [0, 1, 8]" in out.stderr
+
+
+def test_cli_datasets_lists_every_name_with_licence():
+    out = _msk("datasets")
+    assert out.returncode == 0
+    for name, dataset in msk.DATASETS.items():
+        line = next(row for row in out.stdout.splitlines() if row.split()[0] == name)
+        assert dataset.licence in line and str(dataset.vertices) in line
