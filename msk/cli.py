@@ -29,6 +29,44 @@ def _cmd_info(args) -> None:
         print(f"{key:>16}: {value:.6g}" if isinstance(value, float) else f"{key:>16}: {value}")
 
 
+def _cmd_kernel(args) -> None:
+    from pathlib import Path
+
+    from msk.datasets import load_mesh
+    from msk.io import write_values
+
+    out = Path(args.output)
+    if out.suffix.lower() not in (".ply", ".npy", ".csv"):
+        raise ValueError(f"{out}: output must end in .ply, .npy or .csv")
+    mesh = load_mesh(args.mesh)
+    if args.kind == "heat":
+        from msk.spectral import heat_kernel
+
+        if args.t is None:
+            raise ValueError("the heat kernel takes --t (on the unit-area mesh), not --scale")
+        result = heat_kernel(mesh, args.vertex, args.t, method=args.method)
+        values, seconds = result.values, result.seconds
+        label = f"heat t={args.t:g} ({args.method})"
+    else:
+        from msk.kernel import kernel
+
+        k = kernel(mesh, args.vertex, args.kind, scale=args.scale, t=args.t, solver=args.solver,
+                   formulation=args.formulation)
+        values, seconds = k.values, k.seconds
+        label = (f"{k.kind} t={k.t:.6g} scale={k.scale:.4g} t_max={k.t_max:.6g} solver={k.solver} "
+                 f"support={int(k.support.sum())} vertices, KKT worst residual "
+                 f"{k.certificate.worst:.1e}{' (limit kernel)' if k.is_limit else ''}")
+    write_values(out, values, mesh)
+    print(f"{out}: {label}, {seconds:.2f} s")
+
+
+def _cmd_tmax(args) -> None:
+    from msk.datasets import load_mesh
+    from msk.kernel import tmax
+
+    print(f"{tmax(load_mesh(args.mesh), args.vertex, args.kind):.12g}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="msk", description="Multiscale pre-biharmonic and biharmonic kernels on meshes.")
@@ -41,6 +79,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("mesh", help="data set name or mesh file (.obj .ply .off .stl)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_info)
+
+    p = sub.add_parser("kernel", help="one kernel column K(., y), written to .ply, .npy or .csv")
+    p.add_argument("mesh", help="data set name or mesh file")
+    p.add_argument("--kind", required=True, choices=["prebiharmonic", "biharmonic", "heat"])
+    p.add_argument("--vertex", "-y", required=True, type=int, help="index of the centre y")
+    scale = p.add_mutually_exclusive_group(required=True)
+    scale.add_argument("--scale", type=float, help="t / t_max (> 0; >= 1 gives the limit)")
+    scale.add_argument("--t", type=float, help="absolute t (area units; heat: on unit area)")
+    p.add_argument("--solver", default="auto", help="auto, clarabel, osqp, cvxpy:CLARABEL, ...")
+    p.add_argument("--formulation", default="nonneg", choices=["nonneg", "exact"],
+                   help="P_t only: the paper's f >= 0 form or the exact |f| form")
+    p.add_argument("--method", default="expm", choices=["expm", "spectral"], help="heat only")
+    p.add_argument("-o", "--output", required=True, help="OUT.ply | OUT.npy | OUT.csv")
+    p.set_defaults(run=_cmd_kernel)
+
+    p = sub.add_parser("tmax", help="t_max of a kernel at a vertex (area units)")
+    p.add_argument("mesh")
+    p.add_argument("--vertex", "-y", required=True, type=int)
+    p.add_argument("--kind", required=True, choices=["prebiharmonic", "biharmonic"])
+    p.set_defaults(run=_cmd_tmax)
     return parser
 
 

@@ -58,14 +58,14 @@ _TO_BLENDER = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
 POSES: dict[int, dict[str, tuple[float, float, float]]] = {
     1: {"clavicle.L": (0, 0, 10), "shoulder01.L": (0, 0, 15), "upperarm01.L": (0, 0, 70),
         "clavicle.R": (0, 0, -10), "shoulder01.R": (0, 0, -15), "upperarm01.R": (0, 0, -70)},
-    2: {"upperarm01.L": (85, 0, 0), "upperarm01.R": (85, 0, 0),
-        "lowerarm01.L": (-30, 0, 0), "lowerarm01.R": (-30, 0, 0)},
-    3: {"upperleg01.L": (-60, 0, 0), "lowerleg01.L": (70, 0, 0)},
-    4: {"neck01": (10, 0, 0), "neck02": (10, 20, 0), "head": (10, 25, 0),
-        "upperarm01.R": (40, 0, 0), "lowerarm01.R": (70, 0, 0)},
-    5: {"upperleg01.L": (-30, 0, 0), "lowerleg01.L": (15, 0, 0),
-        "upperleg01.R": (20, 0, 0), "lowerleg01.R": (25, 0, 0),
-        "upperarm01.L": (-20, 0, 0), "upperarm01.R": (25, 0, 0)},
+    2: {"upperarm01.L": (80, 0, 0), "upperarm01.R": (80, 0, 0),
+        "lowerarm01.L": (-20, 0, 0), "lowerarm01.R": (-20, 0, 0)},
+    3: {"upperleg01.L": (-30, 0, 0), "upperleg02.L": (-30, 0, 0), "lowerleg01.L": (50, 0, 0)},
+    4: {"neck01": (0, 15, 8), "neck02": (0, 15, 8), "neck03": (0, 15, 0), "head": (0, 0, 8),
+        "upperarm01.R": (50, 0, 0), "lowerarm01.R": (30, 0, 0), "lowerarm02.R": (10, 0, 0)},
+    5: {"upperleg01.L": (-25, 0, 0), "lowerleg01.L": (10, 0, 0),
+        "upperleg01.R": (15, 0, 0), "lowerleg01.R": (20, 0, 0),
+        "upperarm01.L": (-20, 0, 0), "upperarm01.R": (20, 0, 0)},
 }
 
 

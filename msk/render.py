@@ -23,6 +23,7 @@ MARGIN = 0.04                   # empty border on each side, fraction of the ima
 AMBIENT = 0.3                   # light reaching surfaces that face away from the lamp
 LIGHT = np.array([-0.3, 0.4, 1.0]) / np.linalg.norm([-0.3, 0.4, 1.0])  # camera frame, to viewer
 OUTLINE_DARKNESS = 0.45         # silhouette pixels are multiplied by this (at supersampled size)
+OUTLINE_DEPTH_JUMP = 10.0       # depth step between neighbours, in pixels, drawn as a silhouette
 _CHUNK = 1 << 20                # candidate pixels rasterized at once
 _CYCLIC = {"z": [0, 1, 2], "y": [1, 2, 0], "x": [2, 0, 1]}   # mesh axes read as (x, y, z)
 
@@ -68,7 +69,7 @@ def view_matrix(view, up: str = "z") -> np.ndarray:
     return np.array([right, up_dir, toward])[:, _CYCLIC[up]]
 
 
-def render(mesh, values=None, *, view=(10, -60), size=(600, 600), isolines: int = 10,
+def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600), isolines: int = 10,
            scale_to_max: bool = True, markers=None, ax=None, path=None,
            title: str | None = None) -> np.ndarray:
     """Render ``mesh`` coloured by per-vertex ``values`` (or plain gray) to an RGB image.
@@ -82,6 +83,8 @@ def render(mesh, values=None, *, view=(10, -60), size=(600, 600), isolines: int 
         Without values the mesh is drawn gray and shaded, with no isolines.
     view : (elev, azim) in degrees, or (3, 3) rotation
         See :func:`view_matrix`. The mesh is framed to fill the image, seen orthographically.
+    up : {"z", "y", "x"}
+        The mesh axis drawn upwards for an ``(elev, azim)`` view; see :func:`view_matrix`.
     size : (width, height)
         Output size in pixels.
     isolines : int
@@ -121,40 +124,37 @@ def render(mesh, values=None, *, view=(10, -60), size=(600, 600), isolines: int 
     normals = mesh.vertex_normals if hasattr(mesh, "vertex_normals") else _vertex_normals(V, F)
 
     W, H = SUPERSAMPLE * width, SUPERSAMPLE * height
-    R = view_matrix(view)
+    R = view_matrix(view, up)
     C = V @ R.T
     S, unit = _screen(C[:, :2], W, H)
-    Z = C[:, 2]
-    face, depth = _rasterize(S, Z, F, W, H)
+    to_bary = _barycentric_maps(S, F)
+    face, depth = _rasterize(S, C[:, 2], F, to_bary, W, H)
 
     image = np.ones((H * W, 3))
     pixels = np.flatnonzero(face >= 0)
     f = face[pixels]
     P = np.stack([pixels % W + 0.5, pixels // W + 0.5], axis=1)
-    to_bary = _barycentric_maps(S, F)
     b12 = np.einsum("pij,pj->pi", to_bary[f], P - S[F[f, 0]])
-    b = np.column_stack([1 - b12.sum(axis=1), b12])                     # (p, 3)
+    b = np.column_stack([1 - b12.sum(axis=1), b12])                     # (p, 3) barycentric
 
     n = np.einsum("pk,pkj->pj", b, (normals @ R.T)[F[f]])
     facing = np.cross(C[F[:, 1]] - C[F[:, 0]], C[F[:, 2]] - C[F[:, 0]])[:, 2] >= 0
-    n *= np.where(facing[f], 1.0, -1.0)[:, None] / np.linalg.norm(n, axis=1, keepdims=True)
+    n *= np.where(facing[f], 1.0, -1.0)[:, None]                        # two-sided lighting
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     shade = AMBIENT + (1 - AMBIENT) * np.clip(n @ LIGHT, 0, 1)
 
     if v is None:
-        rgb = np.full((len(pixels), 3), NO_VALUE_GRAY)
+        image[pixels] = NO_VALUE_GRAY * shade[:, None]
     else:
         vp = np.einsum("pk,pk->p", b, v[F[f]])
-        rgb = _legend_colors(vp)
-    rgb *= shade[:, None]
-    if v is not None and isolines:
+        rgb = _legend_colors(vp) * shade[:, None]
         alpha = _isoline_coverage(vp, f, v, F, to_bary, isolines)
-        rgb += alpha[:, None] * (1 - rgb)
-    image[pixels] = rgb
+        image[pixels] = rgb + alpha[:, None] * (1 - rgb)
 
     image = image.reshape(H, W, 3)
-    _outline(image, face.reshape(H, W) >= 0)
+    _outline(image, depth.reshape(H, W), unit)
     if marker_ids is not None:
-        _draw_markers(image, S[marker_ids], Z[marker_ids], depth.reshape(H, W), unit)
+        _draw_markers(image, S[marker_ids], C[marker_ids, 2], depth.reshape(H, W), unit)
     image = image.reshape(height, SUPERSAMPLE, width, SUPERSAMPLE, 3).mean(axis=(1, 3))
 
     if ax is not None:
@@ -289,7 +289,7 @@ def _bucket(extent: np.ndarray) -> np.ndarray:
     return -(-extent // step) * step
 
 
-def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, W: int,
+def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, to_bary: np.ndarray, W: int,
                H: int) -> tuple[np.ndarray, np.ndarray]:
     """Z-buffer the faces: the nearest face and its depth at every pixel centre.
 
@@ -301,6 +301,7 @@ def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, W: int,
     S : (n, 2) pixel coordinates of the vertices (column, row; pixel (r, c) has centre c+.5, r+.5)
     Z : (n,) depth, larger nearer
     F : (m, 3) faces
+    to_bary : (m, 2, 2) from :func:`_barycentric_maps`
     W, H : image size in pixels
 
     Returns
@@ -308,7 +309,6 @@ def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, W: int,
     face : (H*W,) int64, face id per pixel (row-major), -1 for background
     depth : (H*W,) float64, depth per pixel, -inf for background
     """
-    to_bary = _barycentric_maps(S, F)
     T = S[F]                                                        # (m, 3, 2)
     lo = np.maximum(np.ceil(T.min(axis=1) - 0.5), 0).astype(np.int64)
     hi = np.minimum(np.floor(T.max(axis=1) - 0.5), [W - 1, H - 1]).astype(np.int64)
@@ -317,6 +317,8 @@ def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, W: int,
     bw, bh = _bucket(extent[live, 0]), _bucket(extent[live, 1])
     key = bw * (H + W) + bh
 
+    dz = np.stack([Z[F[:, 1]] - Z[F[:, 0]], Z[F[:, 2]] - Z[F[:, 0]]], axis=1)   # (m, 2)
+    tol = 1e-9                              # pixels on a shared edge belong to both faces
     frag_pixel, frag_depth, frag_face = [], [], []
     order = np.argsort(key, kind="stable")
     starts = np.flatnonzero(np.r_[True, np.diff(key[order]) != 0])
@@ -324,23 +326,18 @@ def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, W: int,
         gw, gh = int(bw[group[0]]), int(bh[group[0]])
         per_chunk = max(1, _CHUNK // (gw * gh))
         for k in range(0, len(group), per_chunk):
-            faces = live[group[k:k + per_chunk]]
-            cols = lo[faces, 0, None, None] + np.arange(gw)[None, None, :]
-            rows = lo[faces, 1, None, None] + np.arange(gh)[None, :, None]
-            dx = cols + 0.5 - T[faces, 0, 0, None, None]
-            dy = rows + 0.5 - T[faces, 0, 1, None, None]
-            M = to_bary[faces]
-            b1 = M[:, 0, 0, None, None] * dx + M[:, 0, 1, None, None] * dy
-            b2 = M[:, 1, 0, None, None] * dx + M[:, 1, 1, None, None] * dy
-            eps = -1e-9
-            inside = ((b1 >= eps) & (b2 >= eps) & (b1 + b2 <= 1 - eps)
-                      & (cols <= hi[faces, 0, None, None]) & (rows <= hi[faces, 1, None, None]))
-            z0 = Z[F[faces, 0]][:, None, None]
-            z = z0 + b1 * (Z[F[faces, 1]] - Z[F[faces, 0]])[:, None, None] \
-                + b2 * (Z[F[faces, 2]] - Z[F[faces, 0]])[:, None, None]
+            fc = live[group[k:k + per_chunk]][:, None, None]           # (c, 1, 1) face ids
+            cols = lo[fc, 0] + np.arange(gw)                            # (c, 1, gw)
+            rows = lo[fc, 1] + np.arange(gh)[:, None]                   # (c, gh, 1)
+            dx, dy = cols + 0.5 - T[fc, 0, 0], rows + 0.5 - T[fc, 0, 1]
+            b1 = to_bary[fc, 0, 0] * dx + to_bary[fc, 0, 1] * dy      # (c, gh, gw)
+            b2 = to_bary[fc, 1, 0] * dx + to_bary[fc, 1, 1] * dy
+            inside = ((b1 >= -tol) & (b2 >= -tol) & (b1 + b2 <= 1 + tol)
+                      & (cols <= hi[fc, 0]) & (rows <= hi[fc, 1]))
+            z = Z[F[fc, 0]] + b1 * dz[fc, 0] + b2 * dz[fc, 1]
             frag_pixel.append((rows * W + cols)[inside])
             frag_depth.append(z[inside])
-            frag_face.append(np.broadcast_to(faces[:, None, None], inside.shape)[inside])
+            frag_face.append(np.broadcast_to(fc, inside.shape)[inside])
 
     face = np.full(H * W, -1, dtype=np.int64)
     depth = np.full(H * W, -np.inf)
@@ -371,21 +368,15 @@ def _legend_colors(values: np.ndarray) -> np.ndarray:
     return rgb
 
 
-def _isoline_levels(v: np.ndarray, isolines: int) -> tuple[float, float]:
-    """First level and spacing of ``isolines`` levels equally spaced inside the range of ``v``."""
-    finite = v[np.isfinite(v)]
-    lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 0.0)
-    step = (hi - lo) / (isolines + 1)
-    return lo + step, step
-
-
 def _isoline_coverage(vp: np.ndarray, f: np.ndarray, v: np.ndarray, F: np.ndarray,
                       to_bary: np.ndarray, isolines: int) -> np.ndarray:
     """(p,) how much of each pixel an isoline covers, from its distance in pixels to the nearest
     level: the value's distance to the level over the face's screen gradient of the value."""
-    first, step = _isoline_levels(v, isolines)
-    if not step > 0:
+    finite = v[np.isfinite(v)]
+    step = (finite.max() - finite.min()) / (isolines + 1) if finite.size else 0.0
+    if not (isolines and step > 0):
         return np.zeros(len(vp))
+    first = finite.min() + step
     d = np.stack([v[F[:, 1]] - v[F[:, 0]], v[F[:, 2]] - v[F[:, 0]]], axis=1)     # (m, 2)
     gradient = np.linalg.norm(np.einsum("mji,mj->mi", to_bary, d), axis=1)      # value / pixel
     k = np.clip(np.round((vp - first) / step), 0, isolines - 1)
@@ -395,41 +386,50 @@ def _isoline_coverage(vp: np.ndarray, f: np.ndarray, v: np.ndarray, F: np.ndarra
     return np.nan_to_num(np.clip(half + 0.5 - distance, 0, 1))
 
 
-def _outline(image: np.ndarray, covered: np.ndarray) -> None:
-    """Darken, in place, covered pixels of ``image`` (H, W, 3) next to the background."""
-    edge = np.zeros_like(covered)
-    edge[1:] |= ~covered[:-1]
-    edge[:-1] |= ~covered[1:]
-    edge[:, 1:] |= ~covered[:, :-1]
-    edge[:, :-1] |= ~covered[:, 1:]
-    image[edge & covered] *= OUTLINE_DARKNESS
+def _outline(image: np.ndarray, depth: np.ndarray, unit: float) -> None:
+    """Darken, in place, the silhouettes in ``image`` (H, W, 3).
+
+    Marked are covered pixels next to the background and, where the depth ``depth`` (H, W; -inf
+    for background) jumps by more than ``OUTLINE_DEPTH_JUMP`` pixels (``unit`` mesh units each)
+    between neighbours, the farther pixel (a surface passing behind an occluding contour).
+    """
+    H, W = depth.shape
+    jump = OUTLINE_DEPTH_JUMP * unit
+    padded = np.pad(depth, 1, constant_values=-np.inf)
+    edge = np.zeros(depth.shape, bool)
+    for dr, dc in [(0, 1), (2, 1), (1, 0), (1, 2)]:                    # up, down, left, right
+        neighbour = padded[dr:dr + H, dc:dc + W]
+        edge |= np.isneginf(neighbour) | (neighbour > depth + jump)
+    image[edge & np.isfinite(depth)] *= OUTLINE_DARKNESS
 
 
 def _draw_markers(image: np.ndarray, S: np.ndarray, Z: np.ndarray, depth: np.ndarray,
                   unit: float) -> None:
-    """Draw visible markers, in place, as shaded dark discs on ``image`` (H, W, 3).
+    """Draw visible markers, in place, as dark shaded balls with a white rim on ``image`` (H, W, 3).
 
     A marker at pixel position ``S`` (k, 2) and depth ``Z`` (k,) is visible when the z-buffer
-    ``depth`` (H, W) near it holds a surface within two pixels (``unit`` mesh units each) of it.
+    ``depth`` (H, W) in its 3 x 3 pixels holds a surface within two output pixels (``unit`` mesh
+    units per pixel) of its depth.
     """
     H, W = depth.shape
-    radius = SUPERSAMPLE * max(3.0, min(H, W) / SUPERSAMPLE / 120)
+    radius = SUPERSAMPLE * max(3.0, min(H, W) / SUPERSAMPLE / 100)
+    rim = SUPERSAMPLE * 1.0
     for (x, y), z in sorted(zip(S, Z, strict=True), key=lambda m: m[1]):     # far ones first
         c, r = int(x), int(y)
         near = depth[max(r - 1, 0):r + 2, max(c - 1, 0):c + 2]
-        if near.size == 0 or not (np.abs(near - z) <= 2 * SUPERSAMPLE * unit).any():
+        if not (np.abs(near - z) <= 2 * SUPERSAMPLE * unit).any():
             continue
-        r0, r1 = max(int(y - radius) - 1, 0), min(int(y + radius) + 2, H)
-        c0, c1 = max(int(x - radius) - 1, 0), min(int(x + radius) + 2, W)
+        r0, r1 = max(int(y - radius - rim) - 1, 0), min(int(y + radius + rim) + 2, H)
+        c0, c1 = max(int(x - radius - rim) - 1, 0), min(int(x + radius + rim) + 2, W)
         yy, xx = np.mgrid[r0:r1, c0:c1] + 0.5
-        q = ((xx - x) ** 2 + (yy - y) ** 2) / radius**2                   # 0 centre, 1 rim
-        cover = np.clip((1 - np.sqrt(q)) * radius + 0.5, 0, 1)[..., None]
-        height = np.sqrt(np.clip(1 - q, 0, 1))
-        tone = (0.08 + 0.3 * height * np.clip(1 - ((xx - x + 0.35 * radius) ** 2
-                                                    + (yy - y + 0.35 * radius) ** 2)
-                                               / radius**2, 0, 1))[..., None]
+        dx, dy = (xx - x) / radius, (y - yy) / radius                      # ball frame, y up
+        d = np.hypot(dx, dy) * radius                                       # pixels from centre
+        n = np.stack([dx, dy, np.sqrt(np.clip(1 - dx**2 - dy**2, 0, 1))], axis=-1)
+        ball = (0.05 + 0.35 * np.clip(n @ LIGHT, 0, 1))[..., None]
         patch = image[r0:r1, c0:c1]
-        patch[:] = patch * (1 - cover) + tone * cover
+        for cover, colour in [(radius + rim + 0.5 - d, 1.0), (radius + 0.5 - d, ball)]:
+            cover = np.clip(cover, 0, 1)[..., None]
+            patch[:] = patch * (1 - cover) + colour * cover
 
 
 # ---- writing ------------------------------------------------------------------------------

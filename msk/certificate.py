@@ -1,0 +1,112 @@
+"""KKT certificate of a kernel, computed from the values alone (independently of any solver).
+
+With ``Q = L W^-1 L`` and the per-area gradient ``g = 2 Q f / w``, a minimiser satisfies, for every
+vertex i other than y, with multipliers ``lam >= 0`` (L1 budget) and ``mu`` (integral, B_t only)::
+
+    exact form:   f_i != 0  ->  g_i + mu + lam sign(f_i) = 0,    f_i = 0  ->  |g_i + mu| <= lam
+    nonneg form:  f_i >  0  ->  g_i + mu + lam = 0,              f_i = 0  ->   g_i + mu + lam >= 0
+
+plus ``f_y = 1``, ``w' f = 0`` (B_t), ``sum w|f| <= t`` (or ``w' f <= t``, ``f >= 0``), and
+``lam (t - sum w|f|) = 0``. The multipliers are fitted by least squares on the support. The
+stationarity and sign conditions are measured together by the proximal-gradient residual
+``|f - prox(f - (g + mu)/c)|`` with ``c`` the size of ``g`` on the support: it vanishes exactly at
+a KKT point and needs no guess of which tiny values are zeros.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+SUPPORT_TOL = 1e-7      # |f_i| above this (kernels are 1 at y) counts as support
+TOLERANCE = 1e-5        # largest relative residual a certified kernel may have
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Residuals of the KKT conditions (all dimensionless, relative) and the fitted multipliers."""
+
+    center: float           # |f_y - 1|
+    integral: float         # |w' f| / sum(w |f|)   (B_t; 0 for P_t)
+    budget: float           # max(0, sum w|f| - t) / t
+    stationarity: float     # proximal-gradient residual on the support
+    dual: float             # proximal-gradient residual off the support
+    complementarity: float  # lam-weighted budget slack
+    lam: float              # multiplier of the L1 budget, per unit area (>= 0)
+    mu: float               # multiplier of the integral constraint (0 for P_t)
+    budget_active: bool
+    passed: bool
+
+    @property
+    def worst(self) -> float:
+        return max(self.center, self.integral, self.budget, self.stationarity,
+                   self.dual, self.complementarity)
+
+    def as_dict(self) -> dict:
+        return asdict(self) | {"worst": self.worst}
+
+
+def _multipliers(f, g, others, zero_mean: bool, formulation: str) -> tuple[float, float]:
+    """Least-squares fit of (lam >= 0, mu) to g_i = -mu - lam sign(f_i) on the clear support."""
+    for threshold in (1e-4, SUPPORT_TOL):
+        support = others & (np.abs(f) > threshold)
+        if support.sum() >= 2:
+            break
+    if not support.any():
+        return 0.0, 0.0
+    s = np.sign(f[support]) if formulation == "exact" else np.ones(support.sum())
+    if not zero_mean:
+        return max(-float(s @ g[support]) / float(s @ s), 0.0), 0.0
+    coef = np.linalg.lstsq(np.column_stack([-s, -np.ones_like(s)]), g[support], rcond=None)[0]
+    if coef[0] < 0:
+        return 0.0, -float(g[support].mean())
+    return float(coef[0]), float(coef[1])
+
+
+def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
+            tolerance: float = TOLERANCE) -> Certificate:
+    """Check the KKT conditions of the whole-mesh problem at ``f``.
+
+    Parameters
+    ----------
+    L : (n, n) sparse cotangent Laplacian
+    w : (n,) vertex areas
+    k : index of y
+    t : L1 budget (absolute, units of area)
+    f : (n,) candidate kernel
+    zero_mean : True for B_t
+    formulation : "exact" or "nonneg"
+    """
+    f = np.asarray(f, dtype=np.float64)
+    w = np.asarray(w, dtype=np.float64)
+    mass = float(np.abs(f) @ w)
+    g = 2.0 * (L @ ((L @ f) / w)) / w
+    others = np.ones(len(f), bool)
+    others[k] = False
+    support = others & (np.abs(f) > SUPPORT_TOL)
+    lam, mu = _multipliers(f, g, others, zero_mean, formulation)
+    size = max(float(np.abs(g[support]).max()) if support.any() else 0.0, abs(lam), abs(mu), 1e-300)
+
+    # proximal-gradient (natural) residual with step 1/size: zero exactly at a KKT point
+    z = f - (g + mu) / size
+    if formulation == "exact":
+        prox = np.sign(z) * np.maximum(np.abs(z) - lam / size, 0.0)
+    else:
+        prox = np.maximum(z - lam / size, 0.0)
+    residual = np.abs(f - prox)
+    stationarity = float(residual[support].max()) if support.any() else 0.0
+    zero = others & ~support
+    dual = float(residual[zero].max()) if zero.any() else 0.0
+
+    budget_used = mass if formulation == "exact" else float(w @ f)
+    slack = max(t - budget_used, 0.0) / t
+    budget_active = lam > 1e-6 * size
+    complementarity = slack * lam / size
+    cert = Certificate(
+        center=abs(f[k] - 1.0),
+        integral=abs(float(w @ f)) / mass if zero_mean else 0.0,
+        budget=max(budget_used - t, 0.0) / t,
+        stationarity=stationarity, dual=dual, complementarity=complementarity,
+        lam=lam, mu=mu, budget_active=bool(budget_active), passed=False)
+    return Certificate(**(asdict(cert) | {"passed": bool(cert.worst <= tolerance)}))

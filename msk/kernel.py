@@ -1,0 +1,235 @@
+"""The multiscale kernels P_t and B_t (Rustamov 2011, Sections 3 to 5) and their t_max.
+
+``prebiharmonic_kernel(mesh, y, scale=...)`` and ``biharmonic_kernel(mesh, y, scale=...)`` solve::
+
+    min ||W^-1/2 L f||^2  s.t.  sum_i w_i |f_i| <= t,  f_y = 1        (P_t)
+                                ... and sum_i w_i f_i = 0             (B_t)
+
+``scale = t / t_max`` with ``t_max = Area`` for P_t and ``t_max(y) = sum w|G(., y)| / G(y, y)``
+for B_t. Every kernel returned passes its KKT certificate (:mod:`msk.certificate`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from msk import qp
+from msk.certificate import Certificate, certify
+from msk.errors import KernelError, SolverError
+
+KINDS = ("prebiharmonic", "biharmonic")
+FORMULATIONS = ("nonneg", "exact")
+FALLBACK = "clarabel"
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A kernel column K_t(., y) and what produced it.
+
+    Attributes
+    ----------
+    values : (n,) float64, 1 at y
+    kind : "prebiharmonic" or "biharmonic"
+    y : vertex index of the centre
+    t : L1 budget (units of area); scale = t / t_max
+    solver : the solver that produced ``values`` ("limit" for the closed form at scale >= 1)
+    seconds : wall time of the solve
+    certificate : KKT residuals of the whole-mesh problem
+    """
+
+    values: np.ndarray
+    kind: str
+    y: int
+    t: float
+    scale: float
+    t_max: float
+    solver: str
+    formulation: str
+    seconds: float
+    certificate: Certificate
+    attempts: list = field(default_factory=list)
+
+    @property
+    def is_limit(self) -> bool:
+        """True when t >= t_max: the kernel is the limit (1 for P_t, G/G(y,y) for B_t)."""
+        return self.scale >= 1.0
+
+    @property
+    def support(self) -> np.ndarray:
+        """(n,) bool: vertices where the kernel is nonzero (|value| above solver precision)."""
+        from msk.certificate import SUPPORT_TOL
+
+        return np.abs(self.values) > SUPPORT_TOL
+
+
+def tmax(mesh, y: int, kind: str) -> float:
+    """The scale at which the L1 budget stops binding: Area for P_t, sum w|G(.,y)|/G(y,y) for B_t."""
+    _check_kind(kind)
+    _check_vertex(mesh, y)
+    if kind == "prebiharmonic":
+        return float(mesh.area)
+    g = _limit_biharmonic(mesh, y)
+    return float(mesh.vertex_areas @ np.abs(g))
+
+
+def t_min(mesh, y: int, kind: str) -> float:
+    """Smallest feasible budget: w_y for P_t (f = e_y), 2 w_y for B_t (the rest must carry -w_y)."""
+    return (1.0 if kind == "prebiharmonic" else 2.0) * float(mesh.vertex_areas[y])
+
+
+def prebiharmonic_kernel(mesh, y: int, *, scale=None, t=None, solver: str = "auto",
+                         formulation: str = "nonneg") -> Kernel:
+    """The multiscale pre-biharmonic kernel P_t(., y).
+
+    Parameters
+    ----------
+    mesh : Mesh (or any domain with ``laplacian``, ``vertex_areas``, ``area``)
+    y : int, vertex index
+    scale, t : exactly one; ``scale = t / Area``
+    solver : "auto" or one of :data:`msk.qp.SOLVERS`
+    formulation : "nonneg" (the paper's f >= 0 form) or "exact" (the |f| form)
+    """
+    return kernel(mesh, y, "prebiharmonic", scale=scale, t=t, solver=solver,
+                  formulation=formulation)
+
+
+def biharmonic_kernel(mesh, y: int, *, scale=None, t=None, solver: str = "auto") -> Kernel:
+    """The multiscale biharmonic kernel B_t(., y); ``scale = t / t_max(y)``. See
+    :func:`prebiharmonic_kernel`."""
+    return kernel(mesh, y, "biharmonic", scale=scale, t=t, solver=solver, formulation="exact")
+
+
+def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
+           formulation: str = "nonneg", t_max: float | None = None) -> Kernel:
+    """P_t or B_t by ``kind``; see :func:`prebiharmonic_kernel`.
+
+    ``t_max`` may pass a precomputed ``tmax(mesh, y, kind)`` to skip its solve.
+    """
+    _check_kind(kind)
+    y = _check_vertex(mesh, y)
+    if kind == "biharmonic":
+        formulation = "exact"
+    if formulation not in FORMULATIONS:
+        raise KernelError(f"unknown formulation {formulation!r}; choose one of {FORMULATIONS}")
+    if (scale is None) == (t is None):
+        raise KernelError("give exactly one of scale (t / t_max) and t (absolute budget)")
+    if t_max is None:
+        t_max = tmax(mesh, y, kind)
+    if t is None:
+        if not scale > 0:
+            raise KernelError(f"scale must be > 0 (scale = t / t_max), got {scale}")
+        t = float(scale) * t_max
+    t = float(t)
+    lowest = t_min(mesh, y, kind)
+    if not t >= lowest:
+        raise KernelError(f"t = {t:.6g} is below the smallest feasible budget {lowest:.6g} for "
+                          f"{kind} at vertex {y} (scale {lowest / t_max:.3g}); valid t >= {lowest:.6g}")
+    scale = t / t_max
+    if solver == "auto":
+        if scale >= 1.0:
+            return _limit_kernel(mesh, y, kind, t, t_max, formulation)
+        solver = FALLBACK
+    if solver not in qp.SOLVERS:
+        raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(qp.SOLVERS)}")
+    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+                         zero_mean=kind == "biharmonic", formulation=formulation)
+    return _certified_solve(problem, mesh, kind, scale, t_max, solver)
+
+
+def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
+    """Solve; on a failed certificate retry tighter, then with Clarabel; else raise SolverError."""
+    attempts = []
+    plan = [(solver, False), (solver, True)]
+    if solver != FALLBACK:
+        plan.append((FALLBACK, True))
+    for name, tight in plan:
+        sol = qp.solve(problem, name, tight=tight)
+        cert = _certify(problem, sol.f)
+        attempts.append({"solver": name, "tight": tight, "status": sol.status,
+                         "seconds": sol.seconds, "worst_residual": cert.worst})
+        if cert.passed:
+            return Kernel(sol.f, kind, problem.k, problem.t, scale, t_max, name,
+                          problem.formulation, sol.seconds, cert, attempts)
+    raise SolverError(f"no solver certified {kind} at vertex {problem.k}, t = {problem.t:.6g}: "
+                      + "; ".join(f"{a['solver']}{' (tight)' if a['tight'] else ''}: status "
+                                  f"{a['status']}, worst KKT residual {a['worst_residual']:.2e}"
+                                  for a in attempts))
+
+
+def _certify(problem: qp.Problem, f) -> Certificate:
+    if not np.all(np.isfinite(f)):
+        f = np.zeros(problem.n)
+    return certify(problem.L, problem.w, problem.k, problem.t, f,
+                   zero_mean=problem.zero_mean, formulation=problem.formulation)
+
+
+def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
+    """Closed form for t >= t_max (C3, C4): P_t = 1, B_t = G(., y) / G(y, y)."""
+    start = time.perf_counter()
+    values = np.ones(mesh.n_vertices) if kind == "prebiharmonic" else _limit_biharmonic(mesh, y)
+    seconds = time.perf_counter() - start
+    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+                         zero_mean=kind == "biharmonic", formulation=formulation)
+    cert = _certify(problem, values)
+    return Kernel(values, kind, y, t, t / t_max, t_max, "limit", formulation, seconds, cert)
+
+
+def _limit_biharmonic(mesh, y: int) -> np.ndarray:
+    from msk.spectral import global_biharmonic_kernel
+
+    g = np.asarray(global_biharmonic_kernel(mesh, y))
+    return g / g[y]
+
+
+def _check_kind(kind: str) -> None:
+    if kind not in KINDS:
+        raise KernelError(f"unknown kind {kind!r}; choose one of {', '.join(KINDS)}")
+
+
+def _check_vertex(mesh, y) -> int:
+    n = mesh.n_vertices
+    if isinstance(y, bool) or not isinstance(y, int | np.integer) or not 0 <= y < n:
+        raise KernelError(f"vertex y = {y!r} is out of range; valid vertices are 0..{n - 1}")
+    return int(y)
+
+
+def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: str = "nonneg",
+            n_jobs: int = 2, progress: bool = True) -> list[list[Kernel]]:
+    """A family of kernels: every centre in ``ys`` at every scale in ``scales``.
+
+    t_max is computed once per centre (one factorisation for all of them); the solves are spread
+    over ``n_jobs`` processes. Returns ``result[i][j]`` = kernel at ``ys[i]``, ``scales[j]``.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    from tqdm.auto import tqdm
+
+    ys = [_check_vertex(mesh, y) for y in ys]
+    t_maxes = {y: tmax(mesh, y, kind) for y in ys}
+    tasks = [(y, float(s), t_maxes[y]) for y in ys for s in scales]
+    options = {"kind": kind, "solver": solver, "formulation": formulation}
+    bar = tqdm(total=len(tasks), disable=not progress, desc=f"{kind} kernels", unit="kernel")
+    if n_jobs <= 1 or len(tasks) == 1:
+        flat = []
+        for task in tasks:
+            flat.append(_family_member(mesh, task, options))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(n_jobs) as pool:
+            futures = [pool.submit(_family_member, mesh, task, options) for task in tasks]
+            flat = []
+            for future in futures:
+                flat.append(future.result())
+                bar.update()
+    bar.close()
+    m = len(scales)
+    return [flat[i * m:(i + 1) * m] for i in range(len(ys))]
+
+
+def _family_member(mesh, task, options) -> Kernel:
+    y, scale, t_max = task
+    return kernel(mesh, y, options["kind"], scale=scale, solver=options["solver"],
+                  formulation=options["formulation"], t_max=t_max)

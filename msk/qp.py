@@ -1,0 +1,163 @@
+"""The kernel problems as quadratic programs, and the solvers that take them (Section 5).
+
+With ``r = L f`` and, for the |f| form, ``h >= |f|``::
+
+    min  r' W^-1 r   s.t.  L f - r = 0,  f_k = 1,  [w' f = 0 for B],
+         exact:   w' h <= t,  f + h >= 0,  h - f >= 0
+         nonneg:  w' f <= t,  f >= 0            (the paper's form for P_t)
+
+Areas are divided by their mean before solving (``w~ = w / mean(w)``, ``t~ = t / mean(w)``): the
+minimiser is unchanged and the solvers see numbers of order one.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from msk.errors import KernelError
+
+SOLVERS = ("clarabel", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS", "cvxpy:MOSEK")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One kernel problem on a domain: ``L`` (n, n), areas ``w`` (n,), vertex ``k``, budget ``t``."""
+
+    L: sp.csc_matrix
+    w: np.ndarray
+    k: int
+    t: float
+    zero_mean: bool          # True for B_t (adds w' f = 0)
+    formulation: str         # "exact" (|f|) or "nonneg" (f >= 0)
+
+    @property
+    def n(self) -> int:
+        return len(self.w)
+
+    def normalised(self) -> tuple[np.ndarray, float]:
+        unit = self.w.mean()
+        return self.w / unit, self.t / unit
+
+
+@dataclass(frozen=True)
+class Solution:
+    f: np.ndarray
+    status: str
+    seconds: float
+    settings: dict
+
+
+def _standard_form(p: Problem):
+    """``min 1/2 x'Px  s.t.  A_eq x = b_eq,  A_in x <= b_in`` over x = [f, r(, h)]."""
+    n, L = p.n, p.L.tocsc()
+    w, t = p.normalised()
+    I = sp.identity(n, format="csc")
+    Z = sp.csc_matrix((n, n))
+    nv = 3 if p.formulation == "exact" else 2
+    blocks = [sp.csc_matrix((n, n))] * nv
+    blocks[1] = sp.diags(2.0 / w, format="csc")
+    P = sp.block_diag(blocks, format="csc")
+
+    e_k = sp.csc_matrix(([1.0], ([0], [p.k])), shape=(1, n))
+    eq = [sp.hstack([L, -I] + [Z] * (nv - 2)), sp.hstack([e_k] + [sp.csc_matrix((1, n))] * (nv - 1))]
+    b_eq = [np.zeros(n), [1.0]]
+    if p.zero_mean:
+        eq.append(sp.hstack([sp.csc_matrix(w[None, :])] + [sp.csc_matrix((1, n))] * (nv - 1)))
+        b_eq.append([0.0])
+    row = sp.csc_matrix(w[None, :])
+    if p.formulation == "exact":
+        ineq = [sp.hstack([sp.csc_matrix((1, n)), sp.csc_matrix((1, n)), row]),
+                sp.hstack([-I, Z, -I]), sp.hstack([I, Z, -I])]
+        b_in = [[t], np.zeros(n), np.zeros(n)]
+    else:
+        ineq = [sp.hstack([row, sp.csc_matrix((1, n))]), sp.hstack([-I, Z])]
+        b_in = [[t], np.zeros(n)]
+    A_eq, A_in = sp.vstack(eq, format="csc"), sp.vstack(ineq, format="csc")
+    return P, A_eq, np.concatenate(b_eq), A_in, np.concatenate(b_in)
+
+
+def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
+    """Solve ``p`` with ``solver`` (one of :data:`SOLVERS`); ``tight`` asks for stricter tolerances."""
+    if solver == "clarabel":
+        return _clarabel(p, tight)
+    if solver == "osqp":
+        return _osqp(p, tight)
+    if solver.startswith("cvxpy:"):
+        return _cvxpy(p, solver.split(":", 1)[1], tight)
+    raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
+
+
+def _clarabel(p: Problem, tight: bool) -> Solution:
+    import clarabel
+
+    P, A_eq, b_eq, A_in, b_in = _standard_form(p)
+    A = sp.vstack([A_eq, A_in], format="csc")
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    tol = 1e-12 if tight else 1e-10
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
+    settings.tol_ktratio = 1e-8 if tight else 1e-7
+    settings.max_iter = 400
+    cones = [clarabel.ZeroConeT(A_eq.shape[0]), clarabel.NonnegativeConeT(A_in.shape[0])]
+    start = time.perf_counter()
+    # Clarabel reads only the upper triangle of P, and needs CSC everywhere
+    out = clarabel.DefaultSolver(sp.triu(P, format="csc"), np.zeros(P.shape[0]), A,
+                                 np.concatenate([b_eq, b_in]), cones, settings).solve()
+    seconds = time.perf_counter() - start
+    return Solution(np.asarray(out.x[: p.n]), str(out.status).split(".")[-1], seconds,
+                    {"tol": tol})
+
+
+def _osqp(p: Problem, tight: bool) -> Solution:
+    import osqp
+
+    P, A_eq, b_eq, A_in, b_in = _standard_form(p)
+    A = sp.vstack([A_eq, A_in], format="csc")
+    lower = np.concatenate([b_eq, np.full(len(b_in), -np.inf)])
+    upper = np.concatenate([b_eq, b_in])
+    eps = 1e-10 if tight else 1e-8
+    solver = osqp.OSQP()
+    solver.setup(sp.triu(P, format="csc"), np.zeros(P.shape[0]), A, lower, upper,
+                 eps_abs=eps, eps_rel=eps, polishing=True, max_iter=200_000, verbose=False)
+    start = time.perf_counter()
+    out = solver.solve(raise_error=False)
+    seconds = time.perf_counter() - start
+    return Solution(np.asarray(out.x[: p.n]), str(out.info.status), seconds, {"eps": eps})
+
+
+def _cvxpy(p: Problem, name: str, tight: bool) -> Solution:
+    """The problem written as in the paper, handed to cvxpy's solver ``name``."""
+    import cvxpy as cp
+
+    if name not in cp.installed_solvers():
+        raise KernelError(f"cvxpy solver {name} is not installed here; installed: "
+                          f"{', '.join(cp.installed_solvers())}")
+    w, t = p.normalised()
+    f, r = cp.Variable(p.n), cp.Variable(p.n)
+    objective = cp.Minimize(cp.sum(cp.multiply(1.0 / w, cp.square(r))))
+    constraints = [p.L @ f == r, f[p.k] == 1]
+    if p.formulation == "exact":
+        constraints.append(w @ cp.abs(f) <= t)
+    else:
+        constraints += [f >= 0, w @ f <= t]
+    if p.zero_mean:
+        constraints.append(w @ f == 0)
+    options = {
+        "CLARABEL": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+        "OSQP": {"eps_abs": 1e-8, "eps_rel": 1e-8, "polishing": True, "max_iter": 200_000},
+        "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
+        "MOSEK": {},
+    }.get(name, {})
+    if tight:
+        options = {key: (value / 100 if isinstance(value, float) else value)
+                   for key, value in options.items()}
+    problem = cp.Problem(objective, constraints)
+    start = time.perf_counter()
+    problem.solve(solver=name, **options)
+    seconds = time.perf_counter() - start
+    values = f.value if f.value is not None else np.full(p.n, np.nan)
+    return Solution(np.asarray(values), str(problem.status), seconds, options)
