@@ -46,7 +46,7 @@ from msk.mesh import compact
 ANNY_VERSION = "0.6.2"
 N_POSES = 5
 # Key of the cached .npz arrays: bump it whenever the mesh processing or a pose changes.
-CACHE_VERSION = "1"
+CACHE_VERSION = "2"
 
 _MPFB = "anny/data/mpfb2/"
 _DECIMETRE = 0.1
@@ -54,16 +54,27 @@ _DECIMETRE = 0.1
 _TO_BLENDER = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
 
 # Local bone rotations of each pose: {bone: (x, y, z)} Euler angles in degrees about the bone's
-# own axes (Blender's pose convention: y runs from head to tail; applied x, then y, then z).
+# own axes (Blender's pose convention: y runs from head to tail; applied x, then y, then z). In
+# this rig +z on ``upperarm01.L`` (-z on ``.R``) lifts the arm sideways, as in the rig's own
+# t-pose file; +x swings an arm forward, -x a leg forward; +x on ``lowerarm01`` bends the elbow
+# (bent about 37 degrees at rest) and on ``lowerleg01`` the knee; y on the neck bones turns the
+# head, z tilts it. The angles stay below those at which linear blend skinning makes the elbow,
+# knee, groin or chin creases self-intersect (MeshLab's self-intersection test finds none).
 POSES: dict[int, dict[str, tuple[float, float, float]]] = {
-    1: {"clavicle.L": (0, 0, 10), "shoulder01.L": (0, 0, 15), "upperarm01.L": (0, 0, 70),
+    1: {  # arms raised: 95 degrees sideways, above the horizontal
+        "clavicle.L": (0, 0, 10), "shoulder01.L": (0, 0, 15), "upperarm01.L": (0, 0, 70),
         "clavicle.R": (0, 0, -10), "shoulder01.R": (0, 0, -15), "upperarm01.R": (0, 0, -70)},
-    2: {"upperarm01.L": (80, 0, 0), "upperarm01.R": (80, 0, 0),
-        "lowerarm01.L": (-20, 0, 0), "lowerarm01.R": (-20, 0, 0)},
-    3: {"upperleg01.L": (-30, 0, 0), "upperleg02.L": (-30, 0, 0), "lowerleg01.L": (50, 0, 0)},
-    4: {"neck01": (0, 15, 8), "neck02": (0, 15, 8), "neck03": (0, 15, 0), "head": (0, 0, 8),
+    2: {  # arms forward, near horizontal, elbows straighter
+        "upperarm01.L": (80, 0, 0), "lowerarm01.L": (-20, 0, 0),
+        "upperarm01.R": (80, 0, 0), "lowerarm01.R": (-20, 0, 0)},
+    3: {  # left leg lifted (thigh 60 degrees forward), knee bent
+        "upperleg01.L": (-30, 0, 0), "upperleg02.L": (-30, 0, 0), "lowerleg01.L": (50, 0, 0)},
+    4: {  # head turned 48 degrees to its left, tilted 21 degrees to that side and 11 degrees
+        # down; right arm raised forward, elbow bent
+        "neck01": (3, 15, -10), "neck02": (3, 15, -10), "neck03": (0, 15, 0), "head": (0, 0, -10),
         "upperarm01.R": (50, 0, 0), "lowerarm01.R": (30, 0, 0), "lowerarm02.R": (10, 0, 0)},
-    5: {"upperleg01.L": (-25, 0, 0), "lowerleg01.L": (10, 0, 0),
+    5: {  # stride: left leg forward, right leg back, arms swinging the other way
+        "upperleg01.L": (-25, 0, 0), "lowerleg01.L": (10, 0, 0),
         "upperleg01.R": (15, 0, 0), "lowerleg01.R": (20, 0, 0),
         "upperarm01.L": (-20, 0, 0), "upperarm01.R": (20, 0, 0)},
 }
@@ -259,7 +270,7 @@ def edge_length_distortion(pose: int) -> dict:
 # ---- helpers ----------------------------------------------------------------------------
 
 def _parse_obj(text: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Vertices (n, 3) and ``{group: (k, 4) int64 quads}`` (0-based) of a quad-only obj text."""
+    """Vertices (n, 3) and ``{group: (k, 4) int64 quads}`` (0-based ids) of base.obj's text."""
     vertices, faces = [], {}
     group = None
     for line in text.splitlines():
