@@ -9,12 +9,32 @@ validate(config, "config/schema.yaml")
 
 RESULTS, FIGURES, WORK = config["results"], config["figures"], config["work"]
 LOGS = f"{WORK}/logs"
+CENTRES = config["centres"]
+
+wildcard_constraints:
+    kind="prebiharmonic|biharmonic",
+    y=r"\d+",
+    scale=r"[0-9.e-]+",
+
+
+def kernel_file(mesh, kind, scale):
+    return f"{WORK}/kernels/{mesh}/{kind}_y{CENTRES[mesh]}_s{scale:g}.npz"
+
+
+FIG1 = config["figure1"]
+FIG4 = config["figure4"]
+FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s) for s in FIG1["scales"]]
+FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
+                for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
 
 
 rule all:
     input:
         f"{RESULTS}/datasets.csv",
         f"{FIGURES}/gallery.png",
+        f"{FIGURES}/figure1.png",
+        f"{FIGURES}/figure2.png",
+        f"{FIGURES}/figure4.png",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
 
@@ -56,11 +76,74 @@ rule gallery:
         "experiments/gallery.py"
 
 
+rule kernel:
+    """One kernel column, cached: changing a figure does not recompute kernels."""
+    input:
+        f"{WORK}/meshes/{{mesh}}.npz",
+    output:
+        f"{WORK}/kernels/{{mesh}}/{{kind}}_y{{y}}_s{{scale}}.npz",
+    params:
+        solver=config["solver"],
+    log:
+        f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
+    script:
+        "experiments/kernel.py"
+
+
+rule figure1:
+    """B_t at six scales up to t_max on one shape."""
+    input:
+        mesh=f"{WORK}/meshes/{FIG1['mesh']}.npz",
+        kernels=FIG1_KERNELS,
+    output:
+        figure=report(f"{FIGURES}/figure1.png", caption="report/figure1.rst", category="Kernels"),
+        csv=f"{RESULTS}/figure1_supports.csv",
+    params:
+        size=config["render"]["size"],
+    log:
+        f"{LOGS}/figure1.log",
+    script:
+        "experiments/figure1.py"
+
+
+rule figure2:
+    """P_t and B_t in 1D at t and 2t; the stretching claim C10."""
+    output:
+        figure=report(f"{FIGURES}/figure2.png", caption="report/figure2.rst", category="Kernels"),
+        csv=f"{RESULTS}/figure2_1d.csv",
+        md=f"{RESULTS}/figure2_1d.md",
+    params:
+        cfg=config["figure2"],
+    log:
+        f"{LOGS}/figure2.log",
+    script:
+        "experiments/figure2.py"
+
+
+rule figure4:
+    """P_t and B_t on several models and scales."""
+    input:
+        meshes=[f"{WORK}/meshes/{m}.npz" for m in FIG4["meshes"]],
+        kernels=FIG4_KERNELS,
+    output:
+        report(f"{FIGURES}/figure4.png", caption="report/figure4.rst", category="Kernels"),
+    params:
+        size=config["render"]["size"],
+        scales=FIG4["scales"],
+    log:
+        f"{LOGS}/figure4.log",
+    script:
+        "experiments/figure4.py"
+
+
 rule provenance:
     """Commit, config, date, machine and package versions, beside the outputs."""
     input:
         f"{RESULTS}/datasets.csv",
         f"{FIGURES}/gallery.png",
+        f"{FIGURES}/figure1.png",
+        f"{FIGURES}/figure2.png",
+        f"{FIGURES}/figure4.png",
     output:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",

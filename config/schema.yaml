@@ -24,5 +24,31 @@ properties:
     properties:
       size: {type: integer, minimum: 64, maximum: 4000, default: 400}
     default: {}
-required: [gallery]
+  solver:
+    type: string
+    default: auto
+    description: solver for every kernel of the workflow (see msk.qp.SOLVERS)
+  centres:
+    type: object
+    additionalProperties: {type: integer, minimum: 0}
+    description: the kernel centre y (vertex index) used for each mesh
+  figure1:
+    type: object
+    properties:
+      mesh: {type: string}
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+    required: [mesh, scales]
+  figure2:
+    type: object
+    properties:
+      n: {type: integer, minimum: 101}
+      t: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+    required: [n, t]
+  figure4:
+    type: object
+    properties:
+      meshes: {type: array, items: {type: string}, minItems: 1}
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+    required: [meshes, scales]
+required: [gallery, centres, figure1, figure2, figure4]
 additionalProperties: false

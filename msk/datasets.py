@@ -26,6 +26,8 @@ class Dataset:
     source: str
     licence: str
     load: Callable[[], Mesh]
+    up: str = "z"                       # mesh axis that points up in figures
+    view: tuple[float, float] = (20, -60)   # (elevation, azimuth) in degrees, see msk.render
 
 
 def pymeshlab_samples() -> Path:
@@ -75,18 +77,18 @@ _HUMAN_POSES = {1: "arms raised", 2: "arms forward", 3: "leg lifted, knee bent",
 
 DATASETS: dict[str, Dataset] = {d.name: d for d in [
     Dataset("bunny", 28088, "Stanford bunny, closed", _PML, _PML_LICENCE + "; Stanford 3D repository",
-            _sample("bunny.obj", "bunny")),
+            _sample("bunny.obj", "bunny"), up="y", view=(10, 0)),
     Dataset("bunny10k", 5051, "bunny with 10K faces and boundary loops", _PML, _PML_LICENCE,
-            _sample("bunny10k_textured.obj", "bunny10k")),
+            _sample("bunny10k_textured.obj", "bunny10k"), up="y", view=(10, 0)),
     Dataset("cow", 2904, "cow, closed (vertices 44 and 2903 coincide; kept apart)", _PML,
-            _PML_LICENCE, _sample("cow.obj", "cow")),
+            _PML_LICENCE, _sample("cow.obj", "cow"), up="y", view=(15, 60)),
     Dataset("bone", 1513, "bone, closed (the file's 359 unused vertices dropped)", _PML,
             _PML_LICENCE, _sample_compacted("bone.ply", "bone")),
     Dataset("airplane", 5400, "airplane, closed (the file's 1,617 unused vertices dropped)", _PML,
             _PML_LICENCE, _sample_compacted("airplane.obj", "airplane")),
-    Dataset("human", 13380, "MakeHuman body, closed, rest pose", _HUMAN, _HUMAN_LICENCE, _human(0)),
+    Dataset("human", 13380, "MakeHuman body, closed, rest pose", _HUMAN, _HUMAN_LICENCE, _human(0), up="y", view=(5, 0)),
     *[Dataset(f"human-pose-{k}", 13380, f"human posed by linear blend skinning: {what}", _HUMAN,
-              _HUMAN_LICENCE, _human(k)) for k, what in _HUMAN_POSES.items()],
+              _HUMAN_LICENCE, _human(k), up="y", view=(5, 0)) for k, what in _HUMAN_POSES.items()],
     Dataset("sphere", 2562, "unit icosphere, 4 subdivisions", "generated", "msk (Apache-2.0)",
             _named(shapes.sphere, "sphere")),
     Dataset("torus", 2048, "torus R = 1, r = 0.4, 64 x 32 grid", "generated", "msk (Apache-2.0)",

@@ -40,6 +40,21 @@ def load_saved_mesh(path) -> Mesh:
         return Mesh(data["V"], data["F"], name=str(data["name"]))
 
 
+def save_kernel(path, k) -> None:
+    """Store a :class:`msk.kernel.Kernel` as ``.npz`` (values and its metadata as JSON), atomically."""
+    meta = {"kind": k.kind, "y": k.y, "t": k.t, "scale": k.scale, "t_max": k.t_max,
+            "solver": k.solver, "formulation": k.formulation, "seconds": k.seconds,
+            "certificate": k.certificate.as_dict(), "support": int(k.support.sum())}
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, values=k.values, meta=json.dumps(meta, default=float))
+
+
+def load_kernel(path) -> tuple[np.ndarray, dict]:
+    """``(values (n,), metadata dict)`` as stored by :func:`save_kernel`."""
+    with np.load(path) as data:
+        return data["values"], json.loads(str(data["meta"]))
+
+
 def write_table(df, csv_path, md_path=None, *, floatfmt: str = ".4g") -> None:
     """Write a tidy table as CSV, and as Markdown for the report; both atomically."""
     with atomic_path(csv_path) as tmp:
