@@ -47,6 +47,11 @@ class Certificate:
         return asdict(self) | {"worst": self.worst}
 
 
+def _hessian_diagonal(L, w) -> np.ndarray:
+    """(n,) diagonal of the per-area Hessian 2 W^-1 L W^-1 L (units 1/area^2)."""
+    return 2.0 * np.asarray(L.multiply(L) @ (1.0 / w)).ravel() / w
+
+
 def _multipliers(f, g, others, zero_mean: bool, formulation: str) -> tuple[float, float]:
     """Least-squares fit of (lam >= 0, mu) to g_i = -mu - lam sign(f_i) on the clear support."""
     for threshold in (1e-4, SUPPORT_TOL):
@@ -86,7 +91,10 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
     others[k] = False
     support = others & (np.abs(f) > SUPPORT_TOL)
     lam, mu = _multipliers(f, g, others, zero_mean, formulation)
-    size = max(float(np.abs(g[support]).max()) if support.any() else 0.0, abs(lam), abs(mu), 1e-300)
+    # g has units 1/area^2; 1/Area^2 is its size for a smooth function spread over the whole
+    # domain, the floor that keeps the residual meaningful when the budget is inactive (lam = 0)
+    floor = 1.0 / float(w.sum()) ** 2
+    size = max(float(np.abs(g[support]).max()) if support.any() else 0.0, abs(lam), abs(mu), floor)
 
     # proximal-gradient (natural) residual with step 1/size: zero exactly at a KKT point
     z = f - (g + mu) / size
@@ -94,7 +102,9 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
         prox = np.sign(z) * np.maximum(np.abs(z) - lam / size, 0.0)
     else:
         prox = np.maximum(z - lam / size, 0.0)
-    residual = np.abs(f - prox)
+    # rounding in g (a fourth-order operator) is about eps * H_ii |f|, H = 2 W^-1 L W^-1 L
+    rounding = 64 * np.finfo(float).eps * _hessian_diagonal(L, w) * np.abs(f).max() / size
+    residual = np.maximum(np.abs(f - prox) - rounding, 0.0)
     stationarity = float(residual[support].max()) if support.any() else 0.0
     zero = others & ~support
     dual = float(residual[zero].max()) if zero.any() else 0.0

@@ -71,8 +71,9 @@ def tmax(mesh, y: int, kind: str) -> float:
     _check_vertex(mesh, y)
     if kind == "prebiharmonic":
         return float(mesh.area)
-    g = _limit_biharmonic(mesh, y)
-    return float(mesh.vertex_areas @ np.abs(g))
+    from msk.spectral import global_biharmonic_kernel
+
+    return global_biharmonic_kernel(mesh, y).t_max
 
 
 def t_min(mesh, y: int, kind: str) -> float:
@@ -169,19 +170,17 @@ def _certify(problem: qp.Problem, f) -> Certificate:
 def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
     """Closed form for t >= t_max (C3, C4): P_t = 1, B_t = G(., y) / G(y, y)."""
     start = time.perf_counter()
-    values = np.ones(mesh.n_vertices) if kind == "prebiharmonic" else _limit_biharmonic(mesh, y)
+    if kind == "prebiharmonic":
+        values = np.ones(mesh.n_vertices)
+    else:
+        from msk.spectral import global_biharmonic_kernel
+
+        values = global_biharmonic_kernel(mesh, y).limit
     seconds = time.perf_counter() - start
     problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
     cert = _certify(problem, values)
     return Kernel(values, kind, y, t, t / t_max, t_max, "limit", formulation, seconds, cert)
-
-
-def _limit_biharmonic(mesh, y: int) -> np.ndarray:
-    from msk.spectral import global_biharmonic_kernel
-
-    g = np.asarray(global_biharmonic_kernel(mesh, y))
-    return g / g[y]
 
 
 def _check_kind(kind: str) -> None:

@@ -98,7 +98,7 @@ def _clarabel(p: Problem, tight: bool) -> Solution:
     A = sp.vstack([A_eq, A_in], format="csc")
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    tol = 1e-12 if tight else 1e-10
+    tol = 1e-13 if tight else 1e-11
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
     settings.tol_ktratio = 1e-8 if tight else 1e-7
     settings.max_iter = 400

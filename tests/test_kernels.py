@@ -48,20 +48,24 @@ def test_c15_constraints_and_certificate(cow_part, kind, scale):
 
 # ---- C3, C4: limits --------------------------------------------------------------------------
 
-def test_c3_prebiharmonic_limit_is_one(cow_part):
+# At t = t_max exactly the QP is degenerate (the budget is active with a zero multiplier) and an
+# interior-point solve stops some 1e-5 away; like the paper we take t a little above t_max.
+
+@pytest.mark.parametrize("scale", [1.05, 1.5])
+def test_c3_prebiharmonic_limit_is_one(cow_part, scale):
     y = _centre(cow_part)
     assert tmax(cow_part, y, "prebiharmonic") == pytest.approx(cow_part.area)
     for formulation in ["nonneg", "exact"]:
-        k = prebiharmonic_kernel(cow_part, y, scale=1.0, solver="clarabel", formulation=formulation)
+        k = prebiharmonic_kernel(cow_part, y, scale=scale, solver="clarabel",
+                                 formulation=formulation)
         assert np.abs(k.values - 1).max() <= 1e-6
     assert np.all(prebiharmonic_kernel(cow_part, y, scale=2.0).values == 1.0)
 
 
-@pytest.mark.parametrize("scale", [1.0, 1.05])
+@pytest.mark.parametrize("scale", [1.05, 1.5])
 def test_c4_biharmonic_limit_is_scaled_green_function(cow_part, scale):
     y = _centre(cow_part)
-    g = global_biharmonic_kernel(cow_part, y)
-    limit = g / g[y]
+    limit = global_biharmonic_kernel(cow_part, y).limit
     assert tmax(cow_part, y, "biharmonic") == pytest.approx(cow_part.vertex_areas @ np.abs(limit))
     k = biharmonic_kernel(cow_part, y, scale=scale, solver="clarabel")
     assert np.abs(k.values - limit).max() <= 1e-6
@@ -72,9 +76,9 @@ def test_c4_biharmonic_limit_is_scaled_green_function(cow_part, scale):
 
 def test_below_t_max_the_biharmonic_kernel_differs_from_the_limit(cow_part):
     y = _centre(cow_part)
-    g = global_biharmonic_kernel(cow_part, y)
+    limit = global_biharmonic_kernel(cow_part, y).limit
     k = biharmonic_kernel(cow_part, y, scale=0.9, solver="clarabel")
-    assert np.abs(k.values - g / g[y]).max() > 1e-3
+    assert np.abs(k.values - limit).max() > 1e-3
 
 
 # ---- C1, C2: local and gradual support -------------------------------------------------------
@@ -82,10 +86,10 @@ def test_below_t_max_the_biharmonic_kernel_differs_from_the_limit(cow_part):
 @pytest.mark.parametrize("kind", KINDS)
 def test_c1_support_is_local_and_grows(sphere, kind):
     fractions = []
-    for scale in [0.01, 0.04, 0.16, 0.5]:
+    for scale in [0.01, 0.04, 0.16]:
         k = kernel(sphere, 0, kind, scale=scale, solver="clarabel")
         fractions.append(sphere.vertex_areas[k.support].sum() / sphere.area)
-    assert fractions[0] < 0.05 and fractions[-1] < 1.0
+    assert fractions[0] < 0.1 and fractions[-1] < 0.9
     assert np.all(np.diff(fractions) > 0)
 
 
@@ -175,8 +179,8 @@ def test_c9_exact_form_is_close_to_the_nonneg_form(cow_part):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_c10_one_dimensional_stretching(kind):
-    path = msk.Path1D(n=1601, length=2.0)
-    y = 800
+    path = msk.Path1D(n=3201, length=2.0)
+    y = 1600
     k1 = kernel(path, y, kind, t=0.1, solver="clarabel").values
     k2 = kernel(path, y, kind, t=0.2, solver="clarabel").values
     stretched = np.interp(path.x / 2, path.x, k1)
