@@ -17,13 +17,14 @@ wildcard_constraints:
     scale=r"[0-9.e-]+",
 
 
-def kernel_file(mesh, kind, scale):
-    return f"{WORK}/kernels/{mesh}/{kind}_y{CENTRES[mesh]}_s{scale:g}.npz"
+def kernel_file(mesh, kind, scale, y=None):
+    """The cached kernel of ``mesh`` at vertex ``y`` (default: the mesh's centre in the config)."""
+    return f"{WORK}/kernels/{mesh}/{kind}_y{CENTRES[mesh] if y is None else y}_s{scale:g}.npz"
 
 
 FIG1 = config["figure1"]
 FIG4 = config["figure4"]
-FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s) for s in FIG1["scales"]]
+FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s, FIG1["y"]) for s in FIG1["scales"]]
 FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
                 for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
 

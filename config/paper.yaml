@@ -7,7 +7,8 @@ gallery: [bunny, bunny10k, cow, bone, airplane, human, human-pose-1, human-pose-
 render:
   size: 400
 solver: auto
-centres: {cow: 1500, bunny: 1000, bunny10k: 1000, human: 5000, airplane: 100, sphere: 0, patch: 840}
-figure1: {mesh: cow, scales: [0.01, 0.03, 0.1, 0.25, 0.5, 1.0]}
+# kernel centres: a vertex facing the camera of each mesh's preferred view
+centres: {cow: 231, bunny: 5867, bunny10k: 673, human: 10764, sphere: 0, patch: 840}
+figure1: {mesh: cow, y: 2610, scales: [0.002, 0.01, 0.03, 0.1, 0.3, 1.0]}  # y: tip of the nose
 figure2: {n: 2001, t: [0.1, 0.2]}
 figure4: {meshes: [cow, bunny10k, human], scales: [0.02, 0.1, 0.3, 1.0]}

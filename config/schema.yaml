@@ -36,8 +36,9 @@ properties:
     type: object
     properties:
       mesh: {type: string}
+      y: {type: integer, minimum: 0}
       scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
-    required: [mesh, scales]
+    required: [mesh, y, scales]
   figure2:
     type: object
     properties:

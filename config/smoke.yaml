@@ -7,6 +7,6 @@ render:
   size: 160
 solver: auto
 centres: {cow: 1500, patch: 840, human-pose-1: 5000}
-figure1: {mesh: patch, scales: [0.05, 1.0]}
+figure1: {mesh: patch, y: 840, scales: [0.05, 1.0]}
 figure2: {n: 401, t: [0.1, 0.2]}
 figure4: {meshes: [patch], scales: [0.1]}

@@ -85,7 +85,7 @@ DATASETS: dict[str, Dataset] = {d.name: d for d in [
     Dataset("bone", 1513, "bone, closed (the file's 359 unused vertices dropped)", _PML,
             _PML_LICENCE, _sample_compacted("bone.ply", "bone")),
     Dataset("airplane", 5400, "airplane, closed (the file's 1,617 unused vertices dropped)", _PML,
-            _PML_LICENCE, _sample_compacted("airplane.obj", "airplane")),
+            _PML_LICENCE, _sample_compacted("airplane.obj", "airplane"), up="y", view=(30, -60)),
     Dataset("human", 13380, "MakeHuman body, closed, rest pose", _HUMAN, _HUMAN_LICENCE, _human(0), up="y", view=(5, 0)),
     *[Dataset(f"human-pose-{k}", 13380, f"human posed by linear blend skinning: {what}", _HUMAN,
               _HUMAN_LICENCE, _human(k), up="y", view=(5, 0)) for k, what in _HUMAN_POSES.items()],
