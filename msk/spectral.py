@@ -1,0 +1,467 @@
+"""Global biharmonic kernel, biharmonic distance and heat kernel of a domain.
+
+A *domain* is any object with ``laplacian`` L (n, n) (sparse, symmetric positive semidefinite, rows
+summing to zero) and ``vertex_areas`` w (n,): a :class:`msk.Mesh` or a :class:`msk.Path1D`.
+With ``W = diag(w)`` and ``A = w.sum()`` (the area), the eigenpairs ``L phi_i = lambda_i W phi_i``,
+``phi' W phi = I``, ``lambda_0 = 0`` define
+
+* the global biharmonic kernel ``G = sum_{i>0} phi_i phi_i' / lambda_i^2`` (units: area);
+* the biharmonic distance ``d(x, y)^2 = G(x, x) + G(y, y) - 2 G(x, y)`` (units: length);
+* the heat kernel ``H_t = sum_i exp(-t lambda_i) phi_i phi_i'`` of the domain scaled to unit area
+  (``w -> w / A``, L unchanged), as in the paper, so ``t`` is a time on the unit-area domain.
+  That is exact for surfaces, whose cotangent L is scale invariant; on a 1D path (L scales as
+  1 / length) it is the operator ``A W^-1 L``, i.e. time ``t A`` on the path at its own size.
+
+``G = S W S`` where ``S = sum_{i>0} phi_i phi_i' / lambda_i`` is the W-pseudo-inverse of L:
+``u = S r`` solves ``L u = r - w (1'r) / A`` with ``w'u = 0``. A column of G is therefore two solves
+with one sparse factorisation of L grounded at one vertex, which :class:`BiharmonicSolver` keeps.
+Solvers and eigenpairs are cached per domain (weakly), so repeated calls reuse them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass
+from numbers import Integral
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+from scipy.sparse.csgraph import connected_components
+
+from msk.errors import KernelError
+
+HEAT_METHODS = ("expm", "spectral")
+EXACT_DISTANCE_MAX_VERTICES = 5000   # exact biharmonic distance: one solve per vertex
+DENSE_EIGEN_MAX_VERTICES = 3000      # all eigenpairs by a dense solver when eigsh cannot help
+_EIGSH_SHIFT = -1e-2                 # shift-invert point, below lambda_0 = 0 (unit-area domain)
+_EIGSH_START = 32                    # first number of eigenpairs asked of eigsh
+_BLOCK = 256                         # right-hand sides per block solve
+
+_CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+# ---- results ----------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class GlobalBiharmonicKernel:
+    """One column ``G(., y)`` of the global biharmonic kernel.
+
+    Attributes
+    ----------
+    values : (n,) float64
+        ``G(v_i, y)`` in the domain's units (area); ``w @ values == 0``.
+    y : int
+        The centre vertex.
+    t_max : float
+        ``sum_i w_i |G(v_i, y)| / G(y, y)`` (area units; divided by the area on the unit-area
+        domain).
+    residual : float
+        ``||L W^-1 L g - (e_y - w/A)|| / ||e_y - w/A||``, the certificate of the solve.
+    seconds : float
+        Wall time of the column (excluding the factorisation, which is cached).
+    """
+
+    values: np.ndarray
+    y: int
+    t_max: float
+    residual: float
+    seconds: float
+    kind: str = "global_biharmonic"
+
+    @property
+    def limit(self) -> np.ndarray:
+        """(n,) ``f* = G(., y) / G(y, y)``, the minimiser of ``f' L W^-1 L f`` s.t. ``f_y = 1``,
+        ``w'f = 0``."""
+        return self.values / self.values[self.y]
+
+
+@dataclass(frozen=True, eq=False)
+class HeatKernel:
+    """One column ``H_t(., y)`` of the heat kernel of the unit-area domain.
+
+    Attributes
+    ----------
+    values : (n,) float64
+        ``H_t(v_i, y)``, a density on the unit-area domain (``(w / A) @ values == 1``). For the
+        domain at its own size, ``H_{t A}(v_i, y) = values[i] / A``.
+    y : int
+        The centre vertex.
+    t : float
+        Time on the unit-area domain.
+    method : str
+        ``"expm"`` or ``"spectral"``.
+    seconds : float
+        Wall time from the start of the call until this kernel was ready.
+    n_eigenpairs : int or None
+        Eigenpairs summed (spectral), None for expm.
+    truncation : float or None
+        Spectral: ``exp(-t lambda)`` for the largest eigenvalue summed, a bound on every dropped
+        term's factor (0.0 when the whole spectrum is summed); None for expm.
+    mass : float
+        ``(w / A) @ values``, which is 1 up to round-off and truncation.
+    """
+
+    values: np.ndarray
+    y: int
+    t: float
+    method: str
+    seconds: float
+    n_eigenpairs: int | None
+    truncation: float | None
+    mass: float
+    kind: str = "heat"
+
+
+# ---- global biharmonic kernel -------------------------------------------------------------
+
+class BiharmonicSolver:
+    """One sparse factorisation of the domain's Laplacian, giving columns of G on demand.
+
+    L is grounded at its last vertex (that row and column dropped, leaving a sparse SPD matrix)
+    and factorised by ``scipy.sparse.linalg.splu``; ``S r`` is the grounded solve shifted to
+    ``w'u = 0``, exact for right-hand sides with ``1'r = 0`` since the rows of L sum to zero.
+
+    Parameters
+    ----------
+    domain
+        Object with ``laplacian`` (n, n) and ``vertex_areas`` (n,); must be connected.
+
+    Attributes
+    ----------
+    n : int
+        Number of vertices.
+    w : (n,) float64
+        Vertex areas.
+    factor_seconds : float
+        Wall time of the factorisation.
+    """
+
+    def __init__(self, domain):
+        self._L, self.w = _operators(domain)
+        _require_connected(self._L)
+        self.n = len(self.w)
+        self._area = float(self.w.sum())
+        start = time.perf_counter()
+        self._lu = sla.splu(self._L[:-1, :-1].tocsc())
+        self.factor_seconds = time.perf_counter() - start
+
+    def pseudo_inverse(self, R: np.ndarray) -> np.ndarray:
+        """``S R`` for R (n,) or (n, m) whose columns sum to zero: ``L U = R``, ``w'U = 0``."""
+        U = np.zeros_like(R, dtype=np.float64)
+        U[:-1] = self._lu.solve(np.asarray(R[:-1], dtype=np.float64))
+        return U - (self.w @ U) / self._area
+
+    def column(self, y: int) -> np.ndarray:
+        """(n,) ``G(., y)``: solves ``L W^-1 L g = e_y - w/A`` with ``w'g = 0``."""
+        u = self.pseudo_inverse(self._source(y))
+        return self.pseudo_inverse(self.w * u)
+
+    def residual(self, g: np.ndarray, y: int) -> float:
+        """Relative residual of ``g`` in ``L W^-1 L g = e_y - w/A``."""
+        r = self._source(y)
+        return float(np.linalg.norm(self._L @ ((self._L @ g) / self.w) - r) / np.linalg.norm(r))
+
+    def squared_distances(self, y: int) -> np.ndarray:
+        """(n,) exact ``d(v_x, y)^2 = ||S (e_x - e_y)||_W^2``: one solve per vertex, in blocks.
+
+        No cancellation: ``d(y, y) == 0`` and small distances keep their relative accuracy.
+        """
+        n, w = self.n, self.w
+        u_y = self.pseudo_inverse(self._source(y))
+        d2 = np.empty(n)
+        for first in range(0, n, _BLOCK):
+            cols = np.arange(first, min(first + _BLOCK, n))
+            R = np.tile(-w[:, None] / self._area, (1, len(cols)))
+            R[cols, np.arange(len(cols))] += 1.0
+            D = self.pseudo_inverse(R) - u_y[:, None]
+            d2[cols] = w @ D**2
+        d2[y] = 0.0
+        return d2
+
+    def _source(self, y: int) -> np.ndarray:
+        r = -self.w / self._area
+        r[y] += 1.0
+        return r
+
+
+def biharmonic_solver(domain) -> BiharmonicSolver:
+    """The :class:`BiharmonicSolver` of ``domain``, factorised on first use and cached."""
+    cache = _cache(domain)
+    if "solver" not in cache:
+        cache["solver"] = BiharmonicSolver(domain)
+    return cache["solver"]
+
+
+def global_biharmonic_kernel(domain, y: int) -> GlobalBiharmonicKernel:
+    """The column ``G(., y)`` of the global biharmonic kernel, by the cached factorisation.
+
+    Parameters
+    ----------
+    domain
+        Object with ``laplacian`` (n, n) and ``vertex_areas`` (n,); must be connected.
+    y : int
+        Centre vertex, ``0 <= y < n``.
+
+    Returns
+    -------
+    GlobalBiharmonicKernel
+        ``values`` (n,) in area units, ``t_max``, ``limit`` (the paper's ``f*``) and a residual.
+
+    Raises
+    ------
+    KernelError
+        If ``y`` is not a vertex or the domain is disconnected.
+    """
+    solver = biharmonic_solver(domain)
+    y = _vertex(y, solver.n)
+    start = time.perf_counter()
+    g = solver.column(y)
+    seconds = time.perf_counter() - start
+    w = solver.w
+    return GlobalBiharmonicKernel(values=_frozen(g), y=y, t_max=float(w @ np.abs(g) / g[y]),
+                                  residual=solver.residual(g, y), seconds=seconds)
+
+
+def biharmonic_distance(domain, y: int, *, k_eig: int | None = None) -> np.ndarray:
+    """Biharmonic distance (Lipman et al. 2010) from vertex ``y`` to every vertex.
+
+    ``d(x, y)^2 = sum_{i>0} (phi_i(x) - phi_i(y))^2 / lambda_i^2`` with the eigenpairs of the domain
+    at its own size, so distances are in length units.
+
+    Parameters
+    ----------
+    domain
+        Object with ``laplacian`` (n, n) and ``vertex_areas`` (n,); must be connected.
+    y : int
+        Vertex, ``0 <= y < n``.
+    k_eig : int, optional
+        Sum the first ``k_eig`` non-constant eigenpairs (``1 <= k_eig <= n - 1``), as Lipman et al.
+        do; the eigenpairs are cached on the domain. ``None`` (default) is exact: it needs
+        ``S e_x`` for every vertex x, i.e. n solves reusing the factorisation of
+        :func:`biharmonic_solver`, so it is offered for ``n <= EXACT_DISTANCE_MAX_VERTICES`` (5000)
+        only; the diagonal of G has no cheaper exact route with a sparse LU.
+
+    Returns
+    -------
+    (n,) float64
+        ``d(v_x, y)``; ``d(y, y) == 0``.
+
+    Raises
+    ------
+    KernelError
+        If ``y`` or ``k_eig`` is out of range, the domain is disconnected, or the exact mode is
+        asked for a domain with more than ``EXACT_DISTANCE_MAX_VERTICES`` vertices.
+    """
+    L, w = _operators(domain)
+    n = len(w)
+    y = _vertex(y, n)
+    if k_eig is None:
+        if n > EXACT_DISTANCE_MAX_VERTICES:
+            raise KernelError(f"exact biharmonic distance needs n <= {EXACT_DISTANCE_MAX_VERTICES} "
+                              f"vertices, the domain has {n}; pass k_eig in 1..{n - 1}")
+        return np.sqrt(biharmonic_solver(domain).squared_distances(y))
+    if isinstance(k_eig, bool) or not isinstance(k_eig, Integral) or not 1 <= k_eig <= n - 1:
+        raise KernelError(f"k_eig={k_eig!r} is out of range: the valid range is 1..{n - 1}")
+    _require_connected(L)
+    lam, phi = laplace_eigenpairs(domain, int(k_eig) + 1)
+    # unit-area eigenpairs: lambda = lambda_u / A, phi = phi_u / sqrt(A)
+    d2 = w.sum() * (((phi[:, 1:] - phi[y, 1:]) / lam[1:]) ** 2).sum(axis=1)
+    return np.sqrt(d2)
+
+
+# ---- eigenpairs ---------------------------------------------------------------------------
+
+def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` smallest eigenpairs of the unit-area domain, cached and grown on demand.
+
+    Solves ``L phi = lambda (W / A) phi`` with ``phi' (W / A) phi = I`` by
+    ``scipy.sparse.linalg.eigsh`` in shift-invert mode (shift ``-1e-2``), or by a dense solver
+    for all n pairs when ``k > n / 2`` and ``n <= DENSE_EIGEN_MAX_VERTICES`` (3000). For the
+    domain at its own size the eigenvalues are ``lambda / A``, the eigenvectors ``phi / sqrt(A)``.
+
+    Parameters
+    ----------
+    domain
+        Object with ``laplacian`` (n, n) and ``vertex_areas`` (n,).
+    k : int
+        ``1 <= k <= n``.
+
+    Returns
+    -------
+    lam : (k,) float64
+        Ascending eigenvalues (units: 1 / unit area).
+    phi : (n, k) float64
+        Eigenvectors (columns). Both are read-only views of the cache.
+
+    Raises
+    ------
+    KernelError
+        If ``k`` is out of range, or more than n / 2 pairs are needed on a domain too large for the
+        dense solver.
+    """
+    L, w = _operators(domain)
+    n = len(w)
+    if not 1 <= k <= n:
+        raise KernelError(f"k={k} eigenpairs is out of range: the valid range is 1..{n}")
+    cache = _cache(domain)
+    lam, phi = cache.get("eigenpairs", (np.empty(0), np.empty((n, 0))))
+    if len(lam) < k:
+        W = w / w.sum()
+        if k <= n // 2:
+            lam, phi = sla.eigsh(L, k, M=sp.diags(W).tocsc(), sigma=_EIGSH_SHIFT, which="LM")
+        elif n <= DENSE_EIGEN_MAX_VERTICES:
+            lam, phi = scipy.linalg.eigh(L.toarray(), np.diag(W))
+        else:
+            raise KernelError(f"{k} eigenpairs of a domain with {n} vertices: eigsh serves at most "
+                              f"{n // 2} and the dense solver n <= {DENSE_EIGEN_MAX_VERTICES}; "
+                              f"use method='expm'")
+        order = np.argsort(lam)
+        lam, phi = _frozen(lam[order]), _frozen(phi[:, order])
+        cache["eigenpairs"] = (lam, phi)
+    return lam[:k], phi[:, :k]
+
+
+# ---- heat kernel --------------------------------------------------------------------------
+
+def heat_kernel(domain, y: int, t: float, *, method: str = "expm",
+                tol: float = 1e-6) -> HeatKernel:
+    """The column ``H_t(., y)`` of the heat kernel of the unit-area domain.
+
+    Parameters
+    ----------
+    domain
+        Object with ``laplacian`` (n, n) and ``vertex_areas`` (n,).
+    y : int
+        Centre vertex, ``0 <= y < n``.
+    t : float
+        Time on the unit-area domain, ``t > 0``.
+    method : {"expm", "spectral"}
+        ``"expm"``: ``exp(-t W^-1 L) e_y / w_y`` with the unit-area ``w``, by
+        ``scipy.sparse.linalg.expm_multiply``; its cost grows like ``t ||W^-1 L||``, so it is
+        fast for small t. ``"spectral"``: the eigen-sum over as many eigenpairs as needed for
+        ``exp(-t lambda) < tol`` at the largest eigenvalue summed (the paper's criterion); the
+        number computed grows geometrically and is cached on the domain, so it is fast for large
+        t and for further centres.
+    tol : float
+        Truncation tolerance of ``"spectral"``, ``0 < tol < 1``; not used by ``"expm"``.
+
+    Returns
+    -------
+    HeatKernel
+
+    Raises
+    ------
+    KernelError
+        If ``y``, ``t``, ``method`` or ``tol`` is out of range.
+    """
+    return heat_kernel_family(domain, y, [t], method=method, tol=tol)[0]
+
+
+def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
+                       tol: float = 1e-6) -> tuple[HeatKernel, ...]:
+    """Columns ``H_t(., y)`` for many times, sharing the work (see :func:`heat_kernel`).
+
+    ``"expm"`` steps from one time to the next, ``H_{t'} = exp(-(t' - t) W^-1 L) H_t``, so the cost
+    is that of the largest t alone; ``"spectral"`` computes the eigenpairs once, for the smallest t.
+
+    Parameters
+    ----------
+    ts : array_like, (m,)
+        Times on the unit-area domain, each ``> 0``, in any order.
+
+    Returns
+    -------
+    tuple of HeatKernel
+        One per time, in the order of ``ts``.
+    """
+    start = time.perf_counter()
+    L, w = _operators(domain)
+    n = len(w)
+    y = _vertex(y, n)
+    ts = np.asarray(ts, dtype=np.float64)
+    if ts.ndim != 1 or len(ts) == 0 or not np.all(np.isfinite(ts) & (ts > 0)):
+        raise KernelError(f"t must be finite and in the range t > 0, got {ts.tolist()}")
+    if method not in HEAT_METHODS:
+        raise KernelError(f"method={method!r} is unknown: the valid methods are {HEAT_METHODS}")
+    if not 0 < tol < 1:
+        raise KernelError(f"tol={tol!r} is out of range: the valid range is 0 < tol < 1")
+    W = w / w.sum()
+    kernels: dict[int, HeatKernel] = {}
+    if method == "expm":
+        A = (sp.diags(1.0 / W) @ L).tocsr()
+        h, t_prev = np.zeros(n), 0.0
+        h[y] = 1.0 / W[y]
+        for i in np.argsort(ts):
+            h = sla.expm_multiply(-(ts[i] - t_prev) * A, h)
+            t_prev = ts[i]
+            kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=method,
+                                    seconds=time.perf_counter() - start, n_eigenpairs=None,
+                                    truncation=None, mass=float(W @ h))
+    else:
+        lam, phi = _eigenpairs_for(domain, n, -math.log(tol) / ts.min())
+        for i in np.argsort(ts):
+            cut = -math.log(tol) / ts[i]
+            m = min(len(lam), int(np.searchsorted(lam, cut, side="right")) + 1)
+            h = phi[:, :m] @ (np.exp(-ts[i] * lam[:m]) * phi[y, :m])
+            truncation = 0.0 if m == n else float(np.exp(-ts[i] * lam[m - 1]))
+            kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=method,
+                                    seconds=time.perf_counter() - start, n_eigenpairs=m,
+                                    truncation=truncation, mass=float(W @ h))
+    return tuple(kernels[i] for i in range(len(ts)))
+
+
+def _eigenpairs_for(domain, n: int, lam_needed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs up to one above ``lam_needed`` (or all n): k doubles, or jumps by Weyl's law."""
+    cached = _cache(domain).get("eigenpairs")
+    k = min(n, max(_EIGSH_START, len(cached[0]) if cached else 0))
+    lam, phi = laplace_eigenpairs(domain, k)
+    while lam[-1] <= lam_needed and k < n:
+        # Weyl's law: lambda_k grows linearly in k on a surface (faster on a curve)
+        k = min(n, max(2 * k, math.ceil(1.2 * k * lam_needed / max(lam[-1], 1e-12))))
+        lam, phi = laplace_eigenpairs(domain, k)
+    return lam, phi
+
+
+# ---- helpers ------------------------------------------------------------------------------
+
+def _cache(domain) -> dict:
+    """Per-domain cache, dropped with the domain; a fresh dict if it cannot be weakly keyed."""
+    try:
+        return _CACHES.setdefault(domain, {})
+    except TypeError:
+        return {}
+
+
+def _operators(domain) -> tuple[sp.csc_matrix, np.ndarray]:
+    """``(L, w)`` of ``domain`` as CSC float64 and a float64 array, shapes checked."""
+    L = sp.csc_matrix(domain.laplacian, dtype=np.float64)
+    w = np.asarray(domain.vertex_areas, dtype=np.float64)
+    if w.ndim != 1 or L.shape != (len(w), len(w)) or len(w) < 2 or not np.all(w > 0):
+        raise KernelError(f"the domain needs laplacian (n, n) and positive vertex_areas (n,), "
+                          f"n >= 2; got {L.shape} and {w.shape}")
+    return L, w
+
+
+def _require_connected(L: sp.csc_matrix) -> None:
+    graph = abs(L) > 0
+    n_parts, labels = connected_components(graph, directed=False)
+    if n_parts > 1:
+        raise KernelError(f"the biharmonic kernel needs a connected domain, this one has {n_parts} "
+                          f"components (vertex {np.flatnonzero(labels == 1)[0]} is in the second); "
+                          f"use one component, e.g. Mesh.submesh")
+
+
+def _vertex(y, n: int) -> int:
+    if isinstance(y, bool) or not isinstance(y, Integral) or not 0 <= y < n:
+        raise KernelError(f"y={y!r} is not a vertex: the valid range is 0..{n - 1}")
+    return int(y)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
