@@ -1,6 +1,12 @@
 # The msk reproduction workflow: meshes -> kernels -> tables and figures -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml | config/paper.yaml]
+import os
+
 from snakemake.utils import min_version, validate
+
+# jobs run side by side on the cores snakemake is given: one BLAS thread each
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 min_version("8.0")
 
@@ -36,6 +42,8 @@ rule all:
         f"{FIGURES}/figure1.png",
         f"{FIGURES}/figure2.png",
         f"{FIGURES}/figure4.png",
+        f"{RESULTS}/limits.csv",
+        f"{RESULTS}/solver_agreement.csv",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
 
@@ -137,6 +145,38 @@ rule figure4:
         "experiments/figure4.py"
 
 
+rule limits:
+    """C3, C4: the QP at and just above t_max against 1 and G(., y) / G(y, y)."""
+    input:
+        [f"{WORK}/meshes/{m}.npz" for m in config["limits"]["meshes"]],
+    output:
+        csv=f"{RESULTS}/limits.csv",
+        md=f"{RESULTS}/limits.md",
+    params:
+        cfg=config["limits"],
+        centres=CENTRES,
+    log:
+        f"{LOGS}/limits.log",
+    script:
+        "experiments/limits.py"
+
+
+rule solver_agreement:
+    """C7, C9: every solver on the same kernels, and the exact against the nonneg form of P_t."""
+    input:
+        f"{WORK}/meshes/{config['solver_agreement']['mesh']}.npz",
+    output:
+        csv=f"{RESULTS}/solver_agreement.csv",
+        md=f"{RESULTS}/solver_agreement.md",
+    params:
+        cfg=config["solver_agreement"],
+        centres=CENTRES,
+    log:
+        f"{LOGS}/solver_agreement.log",
+    script:
+        "experiments/solver_agreement.py"
+
+
 rule provenance:
     """Commit, config, date, machine and package versions, beside the outputs."""
     input:
@@ -145,6 +185,8 @@ rule provenance:
         f"{FIGURES}/figure1.png",
         f"{FIGURES}/figure2.png",
         f"{FIGURES}/figure4.png",
+        f"{RESULTS}/limits.csv",
+        f"{RESULTS}/solver_agreement.csv",
     output:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",

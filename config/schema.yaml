@@ -51,5 +51,19 @@ properties:
       meshes: {type: array, items: {type: string}, minItems: 1}
       scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
     required: [meshes, scales]
-required: [gallery, centres, figure1, figure2, figure4]
+  limits:
+    type: object
+    properties:
+      meshes: {type: array, items: {type: string}, minItems: 1}
+      scales: {type: array, items: {type: number, minimum: 1}, minItems: 1}
+      solver: {type: string}
+    required: [meshes, scales, solver]
+  solver_agreement:
+    type: object
+    properties:
+      mesh: {type: string}
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      solvers: {type: array, items: {type: string}, minItems: 1}
+    required: [mesh, scales, solvers]
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement]
 additionalProperties: false
