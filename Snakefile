@@ -35,15 +35,21 @@ FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
                 for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
 
 
+PRODUCTS = [
+    f"{RESULTS}/datasets.csv",
+    f"{FIGURES}/gallery.png",
+    f"{FIGURES}/figure1.png",
+    f"{FIGURES}/figure2.png",
+    f"{FIGURES}/figure4.png",
+    f"{RESULTS}/limits.csv",
+    f"{RESULTS}/solver_agreement.csv",
+    f"{RESULTS}/support_growth.csv",
+]
+
+
 rule all:
     input:
-        f"{RESULTS}/datasets.csv",
-        f"{FIGURES}/gallery.png",
-        f"{FIGURES}/figure1.png",
-        f"{FIGURES}/figure2.png",
-        f"{FIGURES}/figure4.png",
-        f"{RESULTS}/limits.csv",
-        f"{RESULTS}/solver_agreement.csv",
+        PRODUCTS,
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
 
@@ -177,16 +183,26 @@ rule solver_agreement:
         "experiments/solver_agreement.py"
 
 
+rule support_growth:
+    """C1, C2: supports on a fine geometric grid of scales; growth through two-rings."""
+    input:
+        f"{WORK}/meshes/{config['support_growth']['mesh']}.npz",
+    output:
+        csv=f"{RESULTS}/support_growth.csv",
+    params:
+        cfg=config["support_growth"],
+        centres=CENTRES,
+        solver=config["solver"],
+    log:
+        f"{LOGS}/support_growth.log",
+    script:
+        "experiments/support_growth.py"
+
+
 rule provenance:
     """Commit, config, date, machine and package versions, beside the outputs."""
     input:
-        f"{RESULTS}/datasets.csv",
-        f"{FIGURES}/gallery.png",
-        f"{FIGURES}/figure1.png",
-        f"{FIGURES}/figure2.png",
-        f"{FIGURES}/figure4.png",
-        f"{RESULTS}/limits.csv",
-        f"{RESULTS}/solver_agreement.csv",
+        PRODUCTS,
     output:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",

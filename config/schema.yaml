@@ -65,5 +65,13 @@ properties:
       scales: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       solvers: {type: array, items: {type: string}, minItems: 1}
     required: [mesh, scales, solvers]
-required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement]
+  support_growth:
+    type: object
+    properties:
+      mesh: {type: string}
+      smallest: {type: number, exclusiveMinimum: 0}
+      largest: {type: number, exclusiveMinimum: 0, maximum: 1}
+      steps: {type: integer, minimum: 2}
+    required: [mesh, smallest, largest, steps]
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth]
 additionalProperties: false
