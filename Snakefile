@@ -50,6 +50,7 @@ PRODUCTS = [
 rule all:
     input:
         PRODUCTS,
+        f"{RESULTS}/report.md",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
 
@@ -197,6 +198,22 @@ rule support_growth:
         f"{LOGS}/support_growth.log",
     script:
         "experiments/support_growth.py"
+
+
+rule report:
+    """Each claim beside its measurement, with a verdict computed from the tables."""
+    input:
+        PRODUCTS,
+    output:
+        claims=f"{RESULTS}/claims.csv",
+        report=f"{RESULTS}/report.md",
+    params:
+        results=RESULTS,
+        figures=FIGURES,
+    log:
+        f"{LOGS}/report.log",
+    script:
+        "experiments/report.py"
 
 
 rule provenance:

@@ -17,4 +17,4 @@ solver_agreement:
   mesh: cow
   scales: [0.01, 0.05, 0.25]
   solvers: [clarabel, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS"]
-support_growth: {mesh: cow, smallest: 0.001, largest: 0.5, steps: 60}
+support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}

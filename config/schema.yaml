@@ -72,6 +72,7 @@ properties:
       smallest: {type: number, exclusiveMinimum: 0}
       largest: {type: number, exclusiveMinimum: 0, maximum: 1}
       steps: {type: integer, minimum: 2}
+      eps: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01}
     required: [mesh, smallest, largest, steps]
 required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth]
 additionalProperties: false
