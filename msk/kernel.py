@@ -130,14 +130,31 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
                           f"{kind} at vertex {y} (scale {lowest / t_max:.3g}); valid t >= {lowest:.6g}")
     scale = t / t_max
     if solver == "auto":
-        if scale >= 1.0:
-            return _limit_kernel(mesh, y, kind, t, t_max, formulation)
-        solver = FALLBACK
+        return _auto(mesh, y, kind, t, t_max, formulation)
     if solver not in qp.SOLVERS:
         raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(qp.SOLVERS)}")
     problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
     return _certified_solve(problem, mesh, kind, scale, t_max, solver)
+
+
+def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> Kernel:
+    """``solver="auto"``: the closed form for t >= t_max, else the local solver of
+    :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre), else Clarabel on
+    the whole mesh."""
+    from msk import local
+
+    scale = t / t_max
+    if scale >= 1.0:
+        return _limit_kernel(mesh, y, kind, t, t_max, formulation)
+    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+                         zero_mean=kind == "biharmonic", formulation=formulation)
+    found = local.solve(mesh, problem, None if start is None else start.values,
+                        None if start is None else start.t)
+    if found is None:
+        return _certified_solve(problem, mesh, kind, scale, t_max, FALLBACK)
+    return Kernel(found.f, kind, y, t, scale, t_max, "local", formulation, found.seconds,
+                  found.certificate, found.attempts)
 
 
 def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
@@ -199,36 +216,49 @@ def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: s
             n_jobs: int = 2, progress: bool = True) -> list[list[Kernel]]:
     """A family of kernels: every centre in ``ys`` at every scale in ``scales``.
 
-    t_max is computed once per centre (one factorisation for all of them); the solves are spread
-    over ``n_jobs`` processes. Returns ``result[i][j]`` = kernel at ``ys[i]``, ``scales[j]``.
+    t_max is computed once per centre (one factorisation for all of them). Each centre is one task
+    of a process pool of ``n_jobs`` workers, kept across the centres; with ``solver="auto"`` its
+    scales are solved in increasing order, each warm-started from the previous kernel's support.
+    Returns ``result[i][j]`` = kernel at ``ys[i]``, ``scales[j]``.
     """
     from concurrent.futures import ProcessPoolExecutor
 
     from tqdm.auto import tqdm
 
     ys = [_check_vertex(mesh, y) for y in ys]
-    t_maxes = {y: tmax(mesh, y, kind) for y in ys}
-    tasks = [(y, float(s), t_maxes[y]) for y in ys for s in scales]
+    scales = [float(s) for s in scales]
+    tasks = [(y, scales, tmax(mesh, y, kind)) for y in ys]
     options = {"kind": kind, "solver": solver, "formulation": formulation}
-    bar = tqdm(total=len(tasks), disable=not progress, desc=f"{kind} kernels", unit="kernel")
+    bar = tqdm(total=len(ys) * len(scales), disable=not progress, desc=f"{kind} kernels",
+               unit="kernel")
+    result = []
     if n_jobs <= 1 or len(tasks) == 1:
-        flat = []
         for task in tasks:
-            flat.append(_family_member(mesh, task, options))
-            bar.update()
+            result.append(_family_member(mesh, task, options))
+            bar.update(len(scales))
     else:
         with ProcessPoolExecutor(n_jobs) as pool:
             futures = [pool.submit(_family_member, mesh, task, options) for task in tasks]
-            flat = []
             for future in futures:
-                flat.append(future.result())
-                bar.update()
+                result.append(future.result())
+                bar.update(len(scales))
     bar.close()
-    m = len(scales)
-    return [flat[i * m:(i + 1) * m] for i in range(len(ys))]
+    return result
 
 
-def _family_member(mesh, task, options) -> Kernel:
-    y, scale, t_max = task
-    return kernel(mesh, y, options["kind"], scale=scale, solver=options["solver"],
-                  formulation=options["formulation"], t_max=t_max)
+def _family_member(mesh, task, options) -> list[Kernel]:
+    """The kernels of one centre at ``scales``, in their given order; with ``solver="auto"``
+    solved by increasing scale, each starting from the previous one."""
+    y, scales, t_max = task
+    if options["solver"] != "auto":
+        return [kernel(mesh, y, options["kind"], scale=s, solver=options["solver"],
+                       formulation=options["formulation"], t_max=t_max) for s in scales]
+    order = sorted(range(len(scales)), key=scales.__getitem__)
+    # the smallest scale by kernel(), which checks the request (scales above it are then valid)
+    previous = kernel(mesh, y, options["kind"], scale=scales[order[0]],
+                      formulation=options["formulation"], t_max=t_max)
+    done = {order[0]: previous}
+    for j in order[1:]:
+        done[j] = previous = _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
+                                   previous.formulation, previous)
+    return [done[j] for j in range(len(scales))]

@@ -1,0 +1,295 @@
+"""A kernel solver whose cost follows the kernel's support, not the mesh (``solver="auto"``).
+
+Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certificate`):
+
+1. **Primal-dual active set** (:func:`active_set`). For a support ``A`` with signs ``s`` the KKT
+   conditions are linear: with ``Q = L W^-1 L`` and ``B = A minus {y}``::
+
+       2 Q_BB f_B + 2 Q_By + lam (w s)_B + mu w_B = 0,   (w s)_B' f_B = t - w_y,   w_B' f_B = -w_y
+
+   (the last for B_t only), one sparse LDL' of ``Q_BB`` (two-ring pattern, ``|B|`` rows) per
+   iteration. The support is then updated from the sign of ``f`` inside and from the dual condition
+   ``|g + mu| <= lam`` (``g + lam >= 0`` for the nonneg form) outside, ``g = 2 Q f / w``. A fixed
+   point is a KKT point to machine precision. It can cycle (``Q`` is not an M-matrix): it stops
+   after ``patience`` iterations without progress.
+2. **Working set** (:func:`working_set`), the fallback. The kernel is solved with Clarabel on the
+   part of the mesh made of the faces touching the two-ring of a region ``R``; by the partial-model
+   property (C5) that is the whole-mesh kernel once ``R`` holds the support. Where the whole-mesh
+   dual condition fails, ``R`` grows (violators plus a ring) and the part is solved again.
+
+:func:`solve` runs them in that order from a start region: the smallest ring of y whose area is
+:data:`START_AREA` times t, or, along the scales of one centre, the previous kernel's support grown
+in proportion to t. Nothing here holds a dense matrix.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from msk import qp
+from msk.certificate import SUPPORT_TOL, Certificate
+from msk.kernel import _certify
+
+# support area / t measured with Clarabel (bunny, cow, sphere, patch): about 5.4 for P_t nonneg,
+# larger for the exact form (a thin negative fringe) and for B_t (a thin negative sea, 17 on the
+# cow); the start region is a little larger, since dropping vertices is cheaper than adding rings
+START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
+# a start region, or a part, larger than this fraction of the mesh goes to the whole-mesh solver:
+# the local methods would cost as much (measured on the bunny: the active set does not converge
+# there, and Clarabel on a part that large costs what it costs on the whole)
+LARGE = 0.5
+
+
+@dataclass(frozen=True)
+class LocalSolution:
+    """A certified kernel from :func:`solve`.
+
+    Attributes
+    ----------
+    f : (n,) float64, the kernel (1 at y)
+    certificate : the whole-mesh certificate of ``f``
+    method : "active-set" or "working-set"
+    seconds : wall time of the whole local solve
+    attempts : one dict per stage (method, iterations or rounds, sizes, seconds, worst residual)
+    """
+
+    f: np.ndarray
+    certificate: Certificate
+    method: str
+    seconds: float
+    attempts: list = field(default_factory=list)
+
+
+def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
+          start_t: float | None = None) -> LocalSolution | None:
+    """The kernel of ``problem`` by the active set, then the working set; None if neither certifies.
+
+    Parameters
+    ----------
+    mesh : Mesh whose ``laplacian`` and ``vertex_areas`` are ``problem.L`` and ``problem.w``
+    problem : the whole-mesh problem (n vertices)
+    start : (n,) float, optional, a kernel of the same centre at the budget ``start_t`` (warm start)
+    start_t : float, the budget of ``start``
+    """
+    begin = time.perf_counter()
+    region, signs = start_region(mesh, problem, start, start_t)
+    if region.sum() > LARGE * problem.n:
+        return None
+    attempts = []
+    f, visited, info = active_set(problem, region, signs)
+    cert = _certify(problem, f) if f is not None else None
+    attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
+    method = "active-set"
+    if cert is None or not cert.passed:
+        method = "working-set"
+        f, cert, info = working_set(mesh, problem, region | visited)
+        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
+    if cert is None or not cert.passed:
+        return None
+    return LocalSolution(f, cert, method, time.perf_counter() - begin, attempts)
+
+
+def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
+    """The first support guess and its signs.
+
+    Returns
+    -------
+    region : (n,) bool
+        Cold: the smallest ring of y of area >= START_AREA * t. Warm: the support of ``start``,
+        grown ring by ring until its area is 1.2 t / start_t times the support's area.
+    signs : (n,) float or None
+        ``sign(start)`` on its support (0 elsewhere), None for a cold start.
+    """
+    w, k = problem.w, problem.k
+    if start is None:
+        key = "zero_mean" if problem.zero_mean else problem.formulation
+        region, target, signs = np.zeros(problem.n, bool), START_AREA[key] * problem.t, None
+        region[k] = True
+    else:
+        region = np.abs(start) > SUPPORT_TOL
+        target = 1.2 * float(w[region].sum()) * problem.t / start_t
+        signs = np.where(region, np.sign(start), 0.0)
+    grown = region.copy()
+    while True:
+        grown = grown | (mesh.adjacency @ grown)
+        if w[grown].sum() >= target or grown.all() or np.array_equal(grown, region):
+            return grown, signs
+        region = grown
+
+
+def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 10,
+               max_iter: int = 40, budget: float = 20.0):
+    """Primal-dual active set iterations from the support ``region``.
+
+    Parameters
+    ----------
+    problem : whole-mesh problem
+    region : (n,) bool, the first support (must contain y)
+    signs : (n,) float or None, the first signs (exact form); where 0 or None they come from the
+        budget-free solution on ``region`` (f_y = 1 and, for B_t, w' f = 0)
+    patience : stop after this many iterations that do not lower the number of changes
+    max_iter : stop after this many iterations
+    budget : stop after this many times the first iteration's time (an interior-point solve of
+        that size costs about twenty such factorisations)
+
+    Returns
+    -------
+    f : (n,) float64 at the fixed point, or None if there was none
+    visited : (n,) bool, union of the supports tried (a region for :func:`working_set`)
+    info : dict of method, iterations, support size, seconds
+    """
+    begin = time.perf_counter()
+    L, w, k, n = problem.L, problem.w, problem.k, problem.n
+    exact = problem.formulation == "exact"
+    active = region.copy()
+    visited = region.copy()
+    s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
+    best, stalled, seen = np.inf, 0, set()
+    f = None
+    for iteration in range(1, max_iter + 1):
+        try:
+            f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n))
+        except (np.linalg.LinAlgError, ValueError, RuntimeError):
+            f = None
+            break
+        g = 2.0 * (L @ ((L @ f) / w)) / w
+        keep = active & (s * f > 0)
+        keep[k] = True
+        add = _additions(L, g, lam, mu, exact, active)
+        changes = int((active & ~keep).sum() + add.sum())
+        if changes == 0:
+            return f, visited, _info("active-set", iteration, active, begin)
+        if exact:
+            s = np.where(add, -np.sign(g + mu), s)
+        active = keep | add
+        s = np.where(active, s, 0.0)
+        visited |= active
+        key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes())
+        if key in seen:
+            break
+        seen.add(key)
+        best, stalled = (changes, 0) if changes < best else (best, stalled + 1)
+        if iteration == 1:
+            first = time.perf_counter() - begin
+        if stalled >= patience or time.perf_counter() - begin > budget * first:
+            break
+    return None, visited, _info("active-set", iteration, active, begin) | {"converged": False}
+
+
+def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):
+    """Clarabel on the part of the mesh around ``region``, grown until the certificate passes.
+
+    Each round solves :class:`msk.qp.Problem` on the faces touching ``ring(region, 2)``, zero-pads
+    the part's kernel and certifies it on the whole mesh; if it fails, ``region`` takes the kernel's
+    support and the whole-mesh dual violators, plus one ring. A failure with no violator is retried
+    once with Clarabel's tight tolerances.
+
+    Returns
+    -------
+    f : (n,) float64 or None, the last candidate
+    certificate : its whole-mesh certificate (None if none was solved)
+    info : dict of method, rounds, part size, seconds
+    """
+    begin = time.perf_counter()
+    L, w, k, n = problem.L, problem.w, problem.k, problem.n
+    f, cert, tight, info = None, None, False, {"method": "working-set", "iterations": 0}
+    region = region.copy()
+    region[k] = True
+    for solved in range(1, rounds + 1):
+        near = mesh.ring(np.flatnonzero(region), 2)
+        if len(near) > LARGE * n:
+            break
+        part, vertex_map = mesh.submesh(np.isin(mesh.F, near).any(axis=1))
+        sub = qp.Problem(part.laplacian, np.asarray(part.vertex_areas),
+                         int(np.searchsorted(vertex_map, k)), problem.t,
+                         zero_mean=problem.zero_mean, formulation=problem.formulation)
+        sol = qp.solve(sub, "clarabel", tight=tight)
+        f = np.zeros(n)
+        f[vertex_map] = sol.f
+        cert = _certify(problem, f)
+        info = {"method": "working-set", "iterations": solved, "part_vertices": len(near)}
+        if cert.passed:
+            break
+        g = 2.0 * (L @ ((L @ f) / w)) / w
+        support = np.abs(f) > SUPPORT_TOL
+        grow = _additions(L, g, cert.lam, cert.mu, problem.formulation == "exact", support)
+        if not grow.any():
+            tight = True
+        region |= support | mesh.adjacency @ grow | grow
+    return f, cert, info | {"seconds": time.perf_counter() - begin}
+
+
+def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
+    """Minimise f'Qf on the support ``active`` with the budget and integral rows as equalities.
+
+    Parameters
+    ----------
+    problem : whole-mesh problem; ``problem.k`` must be in ``active``
+    active : (n,) bool support
+    s : (n,) signs on ``active``; where 0 they are taken from the budget-free solution
+
+    Returns
+    -------
+    f : (n,) float64, zero off ``active``, f_y = 1
+    lam, mu : multipliers per unit area of the budget and of the integral (0 for P_t)
+    s : (n,) the signs used
+    """
+    import qdldl
+
+    L, w, k = problem.L, problem.w, problem.k
+    B = np.flatnonzero(active)
+    B = B[B != k]
+    LB = L[:, B]
+    rows = np.unique(LB.indices)
+    LSB = LB[rows]
+    Q = (LSB.T @ sp.diags(1.0 / w[rows]) @ LSB).tocsc()
+    q = LSB.T @ (L[:, [k]][rows].toarray().ravel() / w[rows])      # Q_By
+    ldl = qdldl.Solver(sp.triu(Q, format="csc"), upper=True)    # AMD ordering, then LDL'
+    x0 = ldl.solve(q)
+    xw = ldl.solve(w[B]) if problem.zero_mean else None
+    s = s.copy()
+    s[k] = 1.0
+    if np.any(s[B] == 0):
+        # budget-free solution: f_B = -x0 - mu xw / 2 with w_B' f_B = -w_y
+        free = -x0 if xw is None else -x0 - xw * (w[k] - w[B] @ x0) / (w[B] @ xw)
+        s[B] = np.where(s[B] != 0, s[B], np.where(free >= 0, 1.0, -1.0))
+    # f_B = -x0 - (lam x_s + mu x_w) / 2, the multipliers from the constraint rows c' f_B = v
+    cols = [ldl.solve(w[B] * s[B])] + ([xw] if xw is not None else [])
+    constraints = [w[B] * s[B]] + ([w[B]] if xw is not None else [])
+    values = [problem.t - w[k]] + ([-w[k]] if xw is not None else [])
+    M = np.array([[c @ x / 2.0 for x in cols] for c in constraints])
+    b = np.array([-(c @ x0) - v for c, v in zip(constraints, values, strict=True)])
+    m = np.linalg.solve(M, b)
+    fB = -x0 - sum(mj * cj for mj, cj in zip(m, cols, strict=True)) / 2.0
+    if not np.all(np.isfinite(fB)):
+        raise ValueError("non-finite solution")
+    f = np.zeros(problem.n)
+    f[B] = fB
+    f[k] = 1.0
+    return f, float(m[0]), float(m[1]) if xw is not None else 0.0, s
+
+
+def _additions(L, g, lam, mu, exact: bool, inside: np.ndarray) -> np.ndarray:
+    """(n,) bool: the vertices to add to the support ``inside``.
+
+    Those outside that break the dual condition ``|g + mu| <= lam`` (``g + mu + lam >= 0``) where
+    ``g != 0``, that is within the two-ring of the support. Beyond it ``g = 0`` and only a wrong mu
+    violates, everywhere at once: then only the violators of the nearest ring of ``inside`` that has
+    any are added, so that the support grows a ring at a time rather than jumping to the mesh.
+    """
+    violators = ~inside & (np.abs(g + mu) > lam if exact else g + mu + lam < 0)
+    near = violators & (g != 0)
+    ring = inside
+    while not near.any() and violators.any():
+        ring = ring | (abs(L) @ ring > 0)
+        near = violators & ring
+    return near
+
+
+def _info(method, iterations, active, begin) -> dict:
+    return {"method": method, "iterations": iterations, "support": int(active.sum()),
+            "seconds": time.perf_counter() - begin}

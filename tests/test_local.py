@@ -1,0 +1,125 @@
+"""The local solver (solver="auto", msk.local) against Clarabel on the whole mesh."""
+
+import numpy as np
+import pytest
+
+import msk
+from msk import local, qp
+from msk.certificate import certify
+from msk.kernel import kernel, kernels, t_min, tmax
+
+CASES = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("biharmonic", "exact")]
+SCALES = [1 / 256, 1 / 64, 1 / 16, 1 / 4, 1 / 2]
+
+
+def _centre(mesh):
+    return int(np.argmin(np.linalg.norm(mesh.V - mesh.V.mean(axis=0), axis=1)))
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    cow = msk.load_mesh("cow")
+    part, _ = cow.submesh(np.isin(cow.F, cow.ring([1500], 14)).all(axis=1))
+    return {"cow": cow, "sphere3": msk.sphere(3), "patch41": msk.patch(41), "cow-part": part}
+
+
+def _problem(mesh, y, kind, formulation, scale):
+    t = scale * tmax(mesh, y, kind)
+    return qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+                      zero_mean=kind == "biharmonic", formulation=formulation)
+
+
+@pytest.mark.parametrize("name", ["cow", "sphere3", "patch41", "cow-part"])
+@pytest.mark.parametrize("kind,formulation", CASES)
+def test_auto_is_the_whole_mesh_kernel(meshes, name, kind, formulation):
+    mesh = meshes[name]
+    y = _centre(mesh)
+    t_max = tmax(mesh, y, kind)
+    w = mesh.vertex_areas
+    for scale in SCALES:
+        if scale * t_max < 1.5 * t_min(mesh, y, kind):
+            continue                          # (nearly) infeasible on this mesh
+        auto = kernel(mesh, y, kind, scale=scale, formulation=formulation, t_max=t_max)
+        whole = kernel(mesh, y, kind, scale=scale, formulation=formulation, t_max=t_max,
+                       solver="clarabel")
+        assert np.abs(auto.values - whole.values).max() <= 1e-6, (scale, auto.attempts)
+        # its certificate is the whole-mesh one, recomputed here from the values alone
+        again = certify(mesh.laplacian, w, y, auto.t, auto.values,
+                        zero_mean=kind == "biharmonic", formulation=formulation)
+        assert again.passed and auto.certificate == again
+        if scale <= 1 / 64 and kind == "prebiharmonic":
+            assert auto.solver == "local"     # small P_t kernels never need the whole mesh
+
+
+def test_active_set_fixed_point_is_exact(meshes):
+    """A fixed point of the active set is a KKT point to rounding, and its gradient vanishes beyond
+    the two-ring of its support (the locality the method relies on)."""
+    mesh = meshes["sphere3"]
+    problem = _problem(mesh, 0, "prebiharmonic", "nonneg", 1 / 64)
+    region, signs = local.start_region(mesh, problem)
+    f, _, info = local.active_set(problem, region, signs)
+    assert f is not None and info["iterations"] <= 10
+    cert = certify(problem.L, problem.w, 0, problem.t, f, zero_mean=False, formulation="nonneg")
+    assert cert.worst <= 1e-12 and cert.budget_active
+    support = np.flatnonzero(f > 1e-7)
+    far = np.setdiff1d(np.arange(mesh.n_vertices), mesh.ring(support, 2))
+    assert len(far) > mesh.n_vertices / 2
+    g = problem.L @ ((problem.L @ f) / problem.w)
+    assert np.all(g[far] == 0.0)
+
+
+def test_working_set_grows_a_region_too_small(meshes):
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
+    region = np.zeros(mesh.n_vertices, bool)
+    region[mesh.ring([y], 1)] = True
+    f, cert, info = local.working_set(mesh, problem, region)
+    whole = kernel(mesh, y, "biharmonic", t=problem.t, solver="clarabel")
+    assert cert.passed and info["iterations"] >= 2
+    assert np.abs(f - whole.values).max() <= 1e-6
+    assert whole.support.sum() > 20 * region.sum()
+    assert info["part_vertices"] < mesh.n_vertices / 2
+
+
+def test_an_uncertified_candidate_is_never_returned(meshes, monkeypatch):
+    mesh = meshes["sphere3"]
+    problem = _problem(mesh, 0, "biharmonic", "exact", 1 / 16)
+    wrong = np.zeros(mesh.n_vertices)
+    wrong[0] = 1.0
+    empty = np.zeros(mesh.n_vertices, bool)
+    monkeypatch.setattr(local, "active_set", lambda *a, **k: (wrong, empty, {"method": "x"}))
+    monkeypatch.setattr(local, "working_set", lambda *a, **k: (
+        wrong, certify(problem.L, problem.w, 0, problem.t, wrong, zero_mean=True,
+                       formulation="exact"), {"method": "y"}))
+    assert local.solve(mesh, problem) is None
+    k = kernel(mesh, 0, "biharmonic", t=problem.t)        # falls back to the whole mesh
+    assert k.solver == "clarabel" and k.certificate.passed
+    assert np.abs(k.values - wrong).max() > 0.1
+
+
+@pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
+def test_family_is_warm_started_and_equals_independent_solves(meshes, kind):
+    mesh = meshes["cow-part"]
+    y = _centre(mesh)
+    scales = [0.2, 0.01, 1.05, 0.05, 0.02]         # unsorted: results come back in this order
+    family = kernels(mesh, [y], scales, kind, n_jobs=1, progress=False)[0]
+    assert [k.scale for k in family] == pytest.approx(scales)
+    assert all(k.certificate.passed for k in family)
+    assert family[2].solver == "limit"
+    if kind == "prebiharmonic":
+        assert family[1].solver == "local"
+    for scale, k in zip(scales, family, strict=True):
+        if scale < 1:
+            whole = kernel(mesh, y, kind, scale=scale, solver="clarabel")
+            assert np.abs(k.values - whole.values).max() <= 1e-6
+
+
+def test_family_pool_over_centres(meshes):
+    mesh = meshes["sphere3"]
+    ys, scales = [0, 100, 400], [0.02, 0.1]
+    pooled = kernels(mesh, ys, scales, "prebiharmonic", n_jobs=2, progress=False)
+    serial = kernels(mesh, ys, scales, "prebiharmonic", n_jobs=1, progress=False)
+    for row_p, row_s, y in zip(pooled, serial, ys, strict=True):
+        for a, b in zip(row_p, row_s, strict=True):
+            assert a.y == y and np.array_equal(a.values, b.values)
