@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -204,8 +205,9 @@ def _refinement(mesh, y) -> list[dict]:
 
 
 def _memory(bunny, y, *, quick: bool) -> list[dict]:
-    """Peak resident memory of one kernel above the mesh and its operators: the kernel's VmHWM
-    (Linux, reset through /proc/self/clear_refs) less the resident size before it."""
+    """Peak memory of one kernel: the process's peak resident size during it (VmHWM, Linux, reset
+    through /proc/self/clear_refs), its rise above the resident size before it, and the peak of
+    the allocations Python sees (tracemalloc: numpy and scipy arrays, not the solvers' own)."""
     fine = _prepared(_subdivided(bunny))
     cases = [(bunny, "auto", 1 / 256), (bunny, "auto", 1 / 16), (fine, "auto", 1 / 256)]
     if not quick:
@@ -216,12 +218,15 @@ def _memory(bunny, y, *, quick: bool) -> list[dict]:
         t_max = tmax(mesh, y, "prebiharmonic")
         Path("/proc/self/clear_refs").write_text("5")
         base = _status_kib("VmRSS")
+        tracemalloc.start()
         kernel(mesh, y, "prebiharmonic", scale=scale, solver=solver, t_max=t_max)
+        traced = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
         peak = _status_kib("VmHWM")
         rows.append({"measure": "memory", "kind": "prebiharmonic", "centre": y,
                      "mesh": mesh.name, "mesh_vertices": mesh.n_vertices, "solver": solver,
                      "scale": scale, "baseline_MiB": base / 1024, "peak_MiB": peak / 1024,
-                     "solve_MiB": (peak - base) / 1024})
+                     "solve_MiB": (peak - base) / 1024, "tracemalloc_peak_MiB": traced / 2**20})
         print(rows[-1], flush=True)
     return rows
 

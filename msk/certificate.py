@@ -120,3 +120,11 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
         stationarity=stationarity, dual=dual, complementarity=complementarity,
         lam=lam, mu=mu, budget_active=bool(budget_active), passed=False)
     return Certificate(**(asdict(cert) | {"passed": bool(cert.worst <= tolerance)}))
+
+
+def certify_problem(problem, f) -> Certificate:
+    """:func:`certify` for a :class:`msk.qp.Problem`; a non-finite ``f`` fails (as zeros would)."""
+    if not np.all(np.isfinite(f)):
+        f = np.zeros(problem.n)
+    return certify(problem.L, problem.w, problem.k, problem.t, f,
+                   zero_mean=problem.zero_mean, formulation=problem.formulation)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from msk import qp
-from msk.certificate import Certificate, certify
+from msk.certificate import Certificate, certify_problem
 from msk.errors import KernelError, SolverError
 
 KINDS = ("prebiharmonic", "biharmonic")
@@ -165,7 +165,7 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
         plan.append((FALLBACK, True))
     for name, tight in plan:
         sol = qp.solve(problem, name, tight=tight)
-        cert = _certify(problem, sol.f)
+        cert = certify_problem(problem, sol.f)
         attempts.append({"solver": name, "tight": tight, "status": sol.status,
                          "seconds": sol.seconds, "worst_residual": cert.worst})
         if cert.passed:
@@ -175,13 +175,6 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
                       + "; ".join(f"{a['solver']}{' (tight)' if a['tight'] else ''}: status "
                                   f"{a['status']}, worst KKT residual {a['worst_residual']:.2e}"
                                   for a in attempts))
-
-
-def _certify(problem: qp.Problem, f) -> Certificate:
-    if not np.all(np.isfinite(f)):
-        f = np.zeros(problem.n)
-    return certify(problem.L, problem.w, problem.k, problem.t, f,
-                   zero_mean=problem.zero_mean, formulation=problem.formulation)
 
 
 def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
@@ -196,7 +189,7 @@ def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
     seconds = time.perf_counter() - start
     problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
-    cert = _certify(problem, values)
+    cert = certify_problem(problem, values)
     return Kernel(values, kind, y, t, t / t_max, t_max, "limit", formulation, seconds, cert)
 
 

@@ -31,8 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from msk import qp
-from msk.certificate import SUPPORT_TOL, Certificate
-from msk.kernel import _certify
+from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
 
 # support area / t measured with Clarabel (bunny, cow, sphere, patch): about 5.4 for P_t nonneg,
 # larger for the exact form (a thin negative fringe) and for B_t (a thin negative sea, 17 on the
@@ -81,7 +80,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         return None
     attempts = []
     f, visited, info = active_set(problem, region, signs)
-    cert = _certify(problem, f) if f is not None else None
+    cert = certify_problem(problem, f) if f is not None else None
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     method = "active-set"
     if cert is None or not cert.passed:
@@ -210,7 +209,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         sol = qp.solve(sub, "clarabel", tight=tight)
         f = np.zeros(n)
         f[vertex_map] = sol.f
-        cert = _certify(problem, f)
+        cert = certify_problem(problem, f)
         info = {"method": "working-set", "iterations": solved, "part_vertices": len(near)}
         if cert.passed:
             break

@@ -76,7 +76,8 @@ def test_write_ply_with_values_reads_back_in_meshlab_layout(tmp_path):
     np.testing.assert_allclose(back.points, mesh.V, atol=1e-6)
     np.testing.assert_allclose(back.point_data["quality"], values, atol=1e-6)
     top = np.argmax(values)
-    red, blue = (np.asarray(back.point_data[c]).view(np.uint8) for c in ("red", "blue"))  # meshio reads uchar as int8
+    # meshio reads uchar as int8
+    red, blue = (np.asarray(back.point_data[c]).view(np.uint8) for c in ("red", "blue"))
     assert red[top] > 100 and blue[top] < 50 and blue[np.argmin(values)] > 100
 
 

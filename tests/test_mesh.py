@@ -24,9 +24,11 @@ def test_valid_open_pyramid():
     (lambda V, F: (V, F[:, :2]), "faces must be triangles"),
     (lambda V, F: (V, np.hstack([F, F[:, :1]])), "faces must be triangles"),
     (lambda V, F: (V, np.vstack([F, [[2, 2, 4]]])), "face 4 repeats a vertex"),
-    (lambda V, F: (np.vstack([V, [2, 0, 0]]), np.vstack([F, [[0, 1, 5]]])), "face 4 [0, 1, 5] is degenerate"),
+    (lambda V, F: (np.vstack([V, [2, 0, 0]]), np.vstack([F, [[0, 1, 5]]])),
+     "face 4 [0, 1, 5] is degenerate"),
     (lambda V, F: (V, np.vstack([F, [[4, 1, 0]]])), "faces 0 and 4 use the same vertices"),
-    (lambda V, F: (np.vstack([V, [0.5, 0.5, -1]]), np.vstack([F, [[0, 4, 5]]])), "edge [0, 4] is shared by 3 faces"),
+    (lambda V, F: (np.vstack([V, [0.5, 0.5, -1]]), np.vstack([F, [[0, 4, 5]]])),
+     "edge [0, 4] is shared by 3 faces"),
     (lambda V, F: (np.vstack([V, [9, 9, 9]]), F), "vertex 5 is used by no face"),
 ])
 def test_invalid_input_names_the_first_offender(change, message):

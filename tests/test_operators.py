@@ -1,8 +1,8 @@
 """Cotangent Laplacian and Voronoi areas against hand-derived values and a second implementation."""
 
 import numpy as np
-import scipy.sparse as sp
 import pytest
+import scipy.sparse as sp
 
 import msk
 from msk.operators import cotan_laplacian, vertex_areas
