@@ -158,11 +158,14 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
 
 
 def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
-    """Solve; on a failed certificate retry tighter, then with Clarabel; else raise SolverError."""
+    """Solve; on a failed certificate retry tighter, then with Clarabel, then with Clarabel through
+    cvxpy; else raise SolverError."""
     attempts = []
     plan = [(solver, False), (solver, True)]
     if solver != FALLBACK:
         plan.append((FALLBACK, True))
+    if solver != "cvxpy:CLARABEL":  # cvxpy's own canonical form, which Clarabel sometimes takes better
+        plan.append(("cvxpy:CLARABEL", True))
     for name, tight in plan:
         sol = qp.solve(problem, name, tight=tight)
         cert = certify_problem(problem, sol.f)

@@ -1,0 +1,287 @@
+"""Shape correspondence by multiscale kernel descriptors (Rustamov 2011, Section 7, Figure 8).
+
+A vertex x is described by the kernels centred at a few landmarks ``z_i``, read at x over a range
+of scales: ``b_i(t_j)(x) = B_{t_j}(x, z_i)`` for the biharmonic kernel, ``H_{t_j}(x, z_i)`` for the
+heat kernel. Given landmarks matched by hand between a source and a target shape, a source vertex
+x goes to the target vertex y minimising ``sum_ij (b~_i(t_j)(y) - b_i(t_j)(x))^2`` (nearest
+neighbour in descriptor space, by a k-d tree). :func:`evaluate` scores a map as in the Princeton
+protocol (Kim, Lipman and Funkhouser, "Blended Intrinsic Maps", SIGGRAPH 2011): geodesic distance
+on the target between the predicted and the true vertex over ``sqrt(target area)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.distance import pdist
+
+from msk.errors import KernelError
+from msk.geodesic import pair_distances
+
+DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
+# Per-scale normalisation: each descriptor column divided by its area-weighted RMS on its own
+# mesh. Chosen per descriptor by measurement: the human remeshed to 2,958 vertices mapped to its
+# 5 poses, 2 / 3 / 5 farthest-point landmarks, 20 scales, mean error over all vertices (sqrt-area
+# units), unnormalised -> normalised: B_t 0.040 -> 0.034, 0.031 -> 0.027, 0.019 -> 0.016 (it helps
+# at every count); heat 0.073 -> 0.075, 0.067 -> 0.064, 0.013 -> 0.014 (no gain; on a decimated
+# human with poor triangles it hurt: 0.050 -> 0.065, 0.028 -> 0.052, 0.0098 -> 0.011, since it
+# inflates the spiky small-t columns); G 0.155 -> 0.135, 0.109 -> 0.107, 0.053 -> 0.055 (one
+# column per landmark, mixed: left as the paper's G(x, z) / G(z, z)).
+NORMALISE = {"biharmonic": True, "heat": False, "global-biharmonic": False}
+THRESHOLDS = np.linspace(0.0, 0.25, 26)    # error grid of the cumulative curve (sqrt-area units)
+MIN_BUDGET_FACTOR = 1.05                   # B_t budgets are at least this times t_min = 2 w_z
+
+
+def descriptor_times(kind: str, n_scales: int = 20) -> np.ndarray:
+    """The scales of the descriptor ``kind``.
+
+    Returns
+    -------
+    (n_scales,) float64
+        Biharmonic: ``t / t_max`` linear in [0.001, 1]. Heat: ``t`` on the unit-area mesh,
+        log-spaced in [0.001, 1]. Global biharmonic: ``[1.0]`` (the ``t -> t_max`` limit of
+        B_t), whatever ``n_scales``.
+    """
+    _check_descriptor(kind)
+    if kind == "global-biharmonic":
+        return np.ones(1)
+    if isinstance(n_scales, bool) or not isinstance(n_scales, int) or n_scales < 1:
+        raise KernelError(f"n_scales must be an integer >= 1, got {n_scales!r}")
+    if kind == "biharmonic":
+        return np.linspace(0.001, 1.0, n_scales)
+    return np.logspace(-3.0, 0.0, n_scales)
+
+
+def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20,
+                normalise: bool | None = None, solver: str = "auto",
+                n_jobs: int = 2) -> np.ndarray:
+    """Multiscale descriptors of every vertex with respect to the landmark vertices.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    landmarks : (k,) int array_like
+        Landmark vertices ``z_i``.
+    kind : {"biharmonic", "heat", "global-biharmonic"}
+        ``B_t(x, z)`` at the scales of :func:`descriptor_times`, by :func:`msk.kernels`; on a
+        coarse mesh the smallest budgets can fall below ``t_min(z) = 2 w_z`` (the smallest
+        feasible), so every scale is raised to at least ``MIN_BUDGET_FACTOR t_min(z) / t_max(z)``
+        (the largest over the landmarks), where B_t is a spike at z either way. ``H_t(x, z)``
+        of the unit-area mesh by the spectral method, eigenpairs computed once per mesh: t =
+        0.001 needs about 1,100 of them whatever the mesh size, 4 minutes by eigsh on 3,000
+        vertices (calling ``msk.spectral.laplace_eigenpairs(mesh, n)`` first takes the dense
+        route there, 30 to 50 s, for n <= 3000). ``G(x, z) / G(z, z)``.
+    n_scales : int
+        Scales per landmark (not used by "global-biharmonic", which has one).
+    normalise : bool, optional
+        Divide each column by its area-weighted RMS ``sqrt(w' c^2 / Area)``; default
+        :data:`NORMALISE` of ``kind``.
+    solver : str
+        B_t only: the solver of :func:`msk.kernels`.
+    n_jobs : int
+        B_t only: processes, one landmark each (:func:`msk.kernels`).
+
+    Returns
+    -------
+    (n, k * len(times)) float64
+        Column ``i * len(times) + j`` is landmark i at scale j (``times = descriptor_times``).
+        Unnormalised values are dimensionless for B_t and G (1 at z), densities on the unit-area
+        mesh for the heat kernel.
+    """
+    from msk.kernel import kernels, t_min, tmax
+    from msk.spectral import global_biharmonic_kernel, heat_kernel_family
+
+    times = descriptor_times(kind, n_scales)
+    landmarks = _vertices(mesh, landmarks, "landmark").tolist()
+    if kind == "global-biharmonic":
+        D = np.column_stack([global_biharmonic_kernel(mesh, z).limit for z in landmarks])
+    elif kind == "heat":
+        D = np.column_stack([h.values for z in landmarks
+                             for h in heat_kernel_family(mesh, z, times, method="spectral")])
+    else:
+        lowest = max(MIN_BUDGET_FACTOR * t_min(mesh, z, kind) / tmax(mesh, z, kind)
+                     for z in landmarks)
+        families = kernels(mesh, landmarks, np.maximum(times, lowest), kind, solver=solver,
+                           n_jobs=n_jobs, progress=False)
+        D = np.column_stack([k.values for family in families for k in family])
+    if NORMALISE[kind] if normalise is None else normalise:
+        w = np.asarray(mesh.vertex_areas)
+        D = D / np.sqrt(w @ D**2 / w.sum())
+    return D
+
+
+def nearest(source_descriptors, target_descriptors) -> np.ndarray:
+    """For each source row, the index of the nearest target row (Euclidean, k-d tree).
+
+    Parameters
+    ----------
+    source_descriptors : (n_source, d) array_like
+    target_descriptors : (n_target, d) array_like
+
+    Returns
+    -------
+    (n_source,) int64
+    """
+    S, T = np.asarray(source_descriptors), np.asarray(target_descriptors)
+    if S.ndim != 2 or T.ndim != 2 or S.shape[1] != T.shape[1]:
+        raise KernelError(f"descriptors must be 2D with the same width, got {S.shape} and "
+                          f"{T.shape}")
+    return cKDTree(T).query(S)[1].astype(np.int64)
+
+
+def correspondence(source, target, landmarks, *, descriptor: str = "biharmonic",
+                   n_scales: int = 20, normalise: bool | None = None,
+                   n_jobs: int = 2) -> np.ndarray:
+    """A map from the vertices of ``source`` to those of ``target`` by landmark descriptors.
+
+    Parameters
+    ----------
+    source, target : Mesh
+    landmarks : sequence of (source vertex, target vertex) pairs
+        At least one pair; the same number of landmarks describes both shapes.
+    descriptor, n_scales, normalise, n_jobs
+        As ``kind`` etc. in :func:`descriptors`.
+
+    Returns
+    -------
+    (n_source,) int64
+        The target vertex of each source vertex.
+    """
+    pairs = np.asarray(landmarks)
+    if pairs.ndim != 2 or pairs.shape[1] != 2 or len(pairs) == 0:
+        raise KernelError(f"landmarks must be a list of (source vertex, target vertex) pairs, got "
+                          f"an array of shape {pairs.shape}")
+    options = {"kind": descriptor, "n_scales": n_scales, "normalise": normalise,
+               "n_jobs": n_jobs}
+    return nearest(descriptors(source, pairs[:, 0], **options),
+                   descriptors(target, pairs[:, 1], **options))
+
+
+def evaluate(target, predicted, truth, *, sample: int | None = 500, seed=0,
+             thresholds=THRESHOLDS) -> dict:
+    """Geodesic error of a map on the target (Princeton protocol).
+
+    Parameters
+    ----------
+    target : Mesh
+    predicted, truth : (k,) int array_like
+        Predicted and true target vertex of each evaluated source vertex.
+    sample : int or None
+        Evaluate ``sample`` pairs drawn without replacement (``numpy.random.default_rng(seed)``)
+        when there are more; None evaluates all. One geodesic path per pair
+        (:func:`msk.geodesic.pair_distances`, about 6 ms on a 13K-vertex mesh, 0 for exact
+        pairs), so 500 pairs take about 3 s; the standard error of the mean is then
+        ``std / sqrt(500)``.
+    seed : int
+    thresholds : (g,) array_like
+        Errors (units of ``sqrt(target area)``) at which the cumulative curve is read.
+
+    Returns
+    -------
+    dict
+        ``mean``: mean error; ``thresholds`` (g,) and ``fraction`` (g,): the fraction of pairs
+        with error <= each threshold; ``within_0.05``, ``within_0.25``; ``exact``: fraction with
+        ``predicted == truth``; ``errors`` (s,) and ``pairs`` (s,) the evaluated pairs' errors and
+        their indices into ``predicted``.
+    """
+    predicted, truth = (np.asarray(v, dtype=np.int64).ravel() for v in (predicted, truth))
+    if predicted.shape != truth.shape or len(predicted) == 0:
+        raise KernelError(f"predicted and truth must be non-empty and of the same length, got "
+                          f"{len(predicted)} and {len(truth)}")
+    pairs = np.arange(len(predicted))
+    if sample is not None and len(pairs) > sample:
+        pairs = np.sort(np.random.default_rng(seed).choice(len(pairs), sample, replace=False))
+    errors = pair_distances(target, predicted[pairs], truth[pairs]) / np.sqrt(target.area)
+    thresholds = np.asarray(thresholds, dtype=np.float64)
+    return {"mean": float(errors.mean()), "thresholds": thresholds,
+            "fraction": (errors[None, :] <= thresholds[:, None]).mean(axis=1),
+            "within_0.05": float(np.mean(errors <= 0.05)),
+            "within_0.25": float(np.mean(errors <= 0.25)),
+            "exact": float(np.mean(predicted[pairs] == truth[pairs])),
+            "errors": errors, "pairs": pairs}
+
+
+@dataclass(frozen=True)
+class Separation:
+    """How well one landmark's descriptor curves tell points apart (Figure 8, measured).
+
+    Attributes
+    ----------
+    curves : (p, s) float64
+        ``curves[a]`` is the curve of ``points[a]``: ``B_t(x, z)`` or ``H_t(x, z)`` (raw, as
+        plotted in Figure 8) at ``times``.
+    times : (s,) float64
+        ``t / t_max`` (biharmonic) or ``t`` on the unit-area mesh (heat).
+    score : float
+        ``min_{a != b} ||curves[a] - curves[b]|| / median_a ||curves[a]||``.
+    closest : (int, int)
+        Indices into ``points`` of the pair attaining the minimum.
+    n_close : int
+        Pairs closer than ``close`` times the median norm.
+    n_pairs : int
+        ``p (p - 1) / 2``.
+    """
+
+    curves: np.ndarray
+    times: np.ndarray
+    score: float
+    closest: tuple[int, int]
+    n_close: int
+    n_pairs: int
+
+
+def separation(mesh, z: int, points, *, kind: str = "biharmonic", n_scales: int = 20,
+               close: float = 0.05, n_jobs: int = 2) -> Separation:
+    """The descriptor curves of ``points`` for the landmark ``z``, and how distinct they are.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    z : int
+        The landmark vertex.
+    points : (p,) int array_like
+        At least two vertices, e.g. :func:`msk.geodesic.farthest_points`.
+    kind : {"biharmonic", "heat"}
+    n_scales : int
+    close : float
+        Relative distance below which a pair counts as close.
+    n_jobs : int
+        Processes for the B_t solves.
+
+    Returns
+    -------
+    Separation
+    """
+    if kind not in ("biharmonic", "heat"):
+        raise KernelError(f"separation compares curves of 'biharmonic' or 'heat', got {kind!r}")
+    points = _vertices(mesh, points, "point")
+    if len(points) < 2:
+        raise KernelError(f"separation needs at least 2 points, got {len(points)}")
+    curves = descriptors(mesh, [z], kind=kind, n_scales=n_scales, normalise=False,
+                         n_jobs=n_jobs)[points]
+    scale = float(np.median(np.linalg.norm(curves, axis=1)))
+    d = pdist(curves) / scale
+    a, b = np.triu_indices(len(points), k=1)
+    i = int(np.argmin(d))
+    return Separation(curves, descriptor_times(kind, n_scales), float(d[i]),
+                      (int(a[i]), int(b[i])), int(np.sum(d < close)), len(d))
+
+
+def _check_descriptor(kind: str) -> None:
+    if kind not in DESCRIPTORS:
+        raise KernelError(f"unknown descriptor {kind!r}; choose one of {', '.join(DESCRIPTORS)}")
+
+
+def _vertices(mesh, vertices, what: str) -> np.ndarray:
+    v = np.asarray(vertices)
+    n = mesh.n_vertices
+    if v.ndim != 1 or len(v) == 0 or not np.issubdtype(v.dtype, np.integer):
+        raise KernelError(f"{what}s must be a non-empty 1D array of vertex indices, got shape "
+                          f"{v.shape} and dtype {v.dtype}")
+    bad = np.flatnonzero((v < 0) | (v >= n))
+    if len(bad):
+        raise KernelError(f"{what} {bad[0]} = {v[bad[0]]} is out of range; valid vertices are "
+                          f"0..{n - 1}")
+    return v.astype(np.int64)
