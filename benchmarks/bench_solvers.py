@@ -3,10 +3,10 @@
 On the 28K-vertex bunny, five centres drawn by ``np.random.default_rng(0)``, P_t and B_t at scales
 1/256, 1/64, 1/16, 1/4 and 1, each kernel by both solvers at the same (default) tolerance. Writes
 
-- ``results/bench_solvers.csv``: one row per measurement (kind, scale, centre, solver, method,
+- ``benchmarks/out/bench_solvers.csv``: one row per measurement (kind, scale, centre, solver, method,
   seconds, support_vertices, max_abs_diff_vs_clarabel, kkt_worst);
-- ``results/bench_solvers_summary.csv``: medians per (kind, scale, solver) and speed-ups;
-- ``results/bench_solvers_extra.csv``: a 20-scale family against one kernel at t_max, a fixed
+- ``benchmarks/out/bench_solvers_summary.csv``: medians per (kind, scale, solver) and speed-ups;
+- ``benchmarks/out/bench_solvers_extra.csv``: a 20-scale family against one kernel at t_max, a fixed
   absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory.
 
 t_max is computed once per centre and passed to both solvers (its time is reported apart); the
@@ -38,7 +38,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true",
                         help="2 centres, no Clarabel above scale 1/64, a 5-scale family")
-    parser.add_argument("--out", default="results", help="output folder (default results/)")
+    parser.add_argument("--out", default="benchmarks/out", help="output folder (default benchmarks/out/)")
     parser.add_argument("--memory", action="store_true",
                         help="only the peak-memory rows, replaced in bench_solvers_extra.csv")
     args = parser.parse_args()
