@@ -19,6 +19,7 @@ from scipy.spatial.distance import pdist
 
 from msk.errors import KernelError
 from msk.geodesic import pair_distances
+from msk.kernel import check_vertices
 
 DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
 # Per-scale normalisation: each descriptor column divided by its area-weighted RMS on its own
@@ -94,7 +95,7 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
     from msk.spectral import global_biharmonic_kernel, heat_kernel_family
 
     times = descriptor_times(kind, n_scales)
-    landmarks = _vertices(mesh, landmarks, "landmark").tolist()
+    landmarks = check_vertices(mesh, landmarks, "landmark").tolist()
     if kind == "global-biharmonic":
         D = np.column_stack([global_biharmonic_kernel(mesh, z).limit for z in landmarks])
     elif kind == "heat":
@@ -256,7 +257,7 @@ def separation(mesh, z: int, points, *, kind: str = "biharmonic", n_scales: int 
     """
     if kind not in ("biharmonic", "heat"):
         raise KernelError(f"separation compares curves of 'biharmonic' or 'heat', got {kind!r}")
-    points = _vertices(mesh, points, "point")
+    points = check_vertices(mesh, points, "point")
     if len(points) < 2:
         raise KernelError(f"separation needs at least 2 points, got {len(points)}")
     curves = descriptors(mesh, [z], kind=kind, n_scales=n_scales, normalise=False,
@@ -272,16 +273,3 @@ def separation(mesh, z: int, points, *, kind: str = "biharmonic", n_scales: int 
 def _check_descriptor(kind: str) -> None:
     if kind not in DESCRIPTORS:
         raise KernelError(f"unknown descriptor {kind!r}; choose one of {', '.join(DESCRIPTORS)}")
-
-
-def _vertices(mesh, vertices, what: str) -> np.ndarray:
-    v = np.asarray(vertices)
-    n = mesh.n_vertices
-    if v.ndim != 1 or len(v) == 0 or not np.issubdtype(v.dtype, np.integer):
-        raise KernelError(f"{what}s must be a non-empty 1D array of vertex indices, got shape "
-                          f"{v.shape} and dtype {v.dtype}")
-    bad = np.flatnonzero((v < 0) | (v >= n))
-    if len(bad):
-        raise KernelError(f"{what} {bad[0]} = {v[bad[0]]} is out of range; valid vertices are "
-                          f"0..{n - 1}")
-    return v.astype(np.int64)

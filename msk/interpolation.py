@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from msk.errors import KernelError
+from msk.kernel import check_vertices
 
 KERNELS = ("prebiharmonic", "biharmonic", "heat", "global-biharmonic")
 SINGULAR_CONDITION = 1e12   # cond(M) above this: the anchors' values cannot be trusted
@@ -124,21 +125,13 @@ def interpolate(mesh, anchors, values, *, kernel: str = "prebiharmonic", scale=N
 
 
 def _anchors(mesh, anchors) -> np.ndarray:
-    a = np.asarray(anchors)
-    n = mesh.n_vertices
-    if a.ndim != 1 or len(a) == 0 or not np.issubdtype(a.dtype, np.integer):
-        raise KernelError(f"anchors must be a non-empty 1D array of vertex indices, got shape "
-                          f"{a.shape} and dtype {a.dtype}")
-    bad = np.flatnonzero((a < 0) | (a >= n))
-    if len(bad):
-        raise KernelError(f"anchor {bad[0]} = {a[bad[0]]} is out of range; valid vertices are "
-                          f"0..{n - 1}")
+    a = check_vertices(mesh, anchors, "anchor")
     unique, counts = np.unique(a, return_counts=True)
     if np.any(counts > 1):
         v = unique[np.flatnonzero(counts > 1)[0]]
         raise KernelError(f"vertex {v} is an anchor {counts[unique == v][0]} times; anchors must "
                           "be distinct (M would be singular)")
-    return a.astype(np.int64)
+    return a
 
 
 def _columns(mesh, anchors, kernel, scale, t, n_jobs) -> tuple[np.ndarray, float | None]:

@@ -258,3 +258,17 @@ def _family_member(mesh, task, options) -> list[Kernel]:
         done[j] = previous = _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
                                    previous.formulation, previous)
     return [done[j] for j in range(len(scales))]
+
+
+def check_vertices(mesh, vertices, what: str = "vertex") -> np.ndarray:
+    """(k,) int64 vertex ids, checked: a non-empty 1D integer array within 0..n-1 (KernelError)."""
+    v = np.asarray(vertices)
+    n = mesh.n_vertices
+    if v.ndim != 1 or len(v) == 0 or not np.issubdtype(v.dtype, np.integer):
+        raise KernelError(f"{what}s must be a non-empty 1D array of vertex indices, got shape "
+                          f"{v.shape} and dtype {v.dtype}")
+    bad = np.flatnonzero((v < 0) | (v >= n))
+    if len(bad):
+        raise KernelError(f"{what} {bad[0]} = {v[bad[0]]} is out of range; valid vertices are "
+                          f"0..{n - 1}")
+    return v.astype(np.int64)
