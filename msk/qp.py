@@ -102,6 +102,7 @@ def _clarabel(p: Problem, tight: bool) -> Solution:
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
     settings.tol_ktratio = 1e-8 if tight else 1e-7
     settings.max_iter = 400
+    settings.max_threads = 1  # also keeps Clarabel usable in forked worker processes
     cones = [clarabel.ZeroConeT(A_eq.shape[0]), clarabel.NonnegativeConeT(A_in.shape[0])]
     start = time.perf_counter()
     # Clarabel reads only the upper triangle of P, and needs CSC everywhere

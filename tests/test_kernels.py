@@ -205,3 +205,15 @@ def test_bad_requests_name_the_valid_range(sphere):
         prebiharmonic_kernel(sphere, 0, scale=0.1, solver="mosek")
     with pytest.raises(msk.KernelError, match="unknown kind"):
         kernel(sphere, 0, "heat", scale=0.1)
+
+
+# ---- families ----------------------------------------------------------------------------------
+
+def test_family_in_worker_processes_after_a_solve_in_the_parent(cow_part):
+    # Clarabel's thread pool, started in the parent, must not hang forked workers
+    y = _centre(cow_part)
+    single = kernel(cow_part, y, "biharmonic", scale=0.3, solver="clarabel")
+    family = msk.kernels(cow_part, [y, 0], [0.3, 0.5], "biharmonic", solver="clarabel",
+                         n_jobs=2, progress=False)
+    assert np.abs(family[0][0].values - single.values).max() <= 1e-9
+    assert [len(row) for row in family] == [2, 2]
