@@ -127,3 +127,20 @@ def test_cli_datasets_lists_every_name_with_licence():
     for name, dataset in msk.DATASETS.items():
         line = next(row for row in out.stdout.splitlines() if row.split()[0] == name)
         assert dataset.licence in line and str(dataset.vertices) in line
+
+
+def test_cli_kernel_writes_the_api_kernel_and_fails_cleanly(tmp_path):
+    out = tmp_path / "k.npy"
+    done = _msk("kernel", "patch", "--kind", "prebiharmonic", "--vertex", "840", "--scale", "0.02",
+                "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    expected = msk.prebiharmonic_kernel(msk.load_mesh("patch"), 840, scale=0.02).values
+    np.testing.assert_allclose(np.load(out), expected, atol=1e-9)
+    for args, message in [(["--vertex", "99999", "--scale", "0.1"], "valid vertices are 0..1680"),
+                          (["--vertex", "0", "--scale", "-1"], "scale must be > 0")]:
+        bad = tmp_path / "bad.ply"
+        failed = _msk("kernel", "patch", "--kind", "biharmonic", *args, "-o", str(bad))
+        assert failed.returncode == 2 and message in failed.stderr
+        assert failed.stderr.count("\n") == 1 and not bad.exists()
+    assert _msk("tmax", "patch", "--vertex", "840", "--kind", "prebiharmonic").stdout.strip() \
+        == f"{msk.load_mesh('patch').area:.12g}"
