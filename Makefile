@@ -14,7 +14,7 @@ $(VENV)/.installed: pyproject.toml
 reproduce: $(VENV)/.installed   ## the reproduction workflow, default config
 	$(BIN)/snakemake --cores 2
 
-paper: $(VENV)/.installed       ## paper-scale sizes
+paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml)
 	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml
 
 smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder

@@ -1,4 +1,5 @@
-# Paper-scale sizes (Table 1 up to 53K vertices, the 50K-to-5K decimation); about 2 hours here.
+# Paper-scale run. For now the same experiments and sizes as config.yaml: the Table 1 sizes (up to 53K)
+# and the 50K-to-5K decimation sweep belong here once their rules exist (issues 5 and 7).
 results: results
 figures: paper_figures
 work: work
