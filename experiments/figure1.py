@@ -2,6 +2,7 @@
 
 import pandas as pd
 
+from msk.certificate import SUPPORT_TOL
 from msk.datasets import DATASETS
 from msk.render import figure_grid, render
 from msk.workflow import load_kernel, load_saved_mesh, start_log, write_table
@@ -16,7 +17,7 @@ for path in snakemake.input.kernels:  # noqa: F821
     images.append(render(mesh, values, view=entry.view, up=entry.up, size=(size, size),
                          markers=[meta["y"]]))
     titles.append(f"t = {meta['scale']:.3g} t_max")
-    support = abs(values) > 1e-7
+    support = abs(values) > SUPPORT_TOL
     rows.append({"mesh": mesh.name, "kind": meta["kind"], "y": meta["y"], "scale": meta["scale"],
                  "t": meta["t"], "t_max": meta["t_max"], "solver": meta["solver"],
                  "support_vertices": int(support.sum()),

@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from msk.certificate import SUPPORT_TOL
 from msk.kernel import kernel
 from msk.shapes import Path1D
 from msk.workflow import save_figure, start_log, write_table
@@ -27,7 +28,7 @@ for ax, kind in zip(axes, ["prebiharmonic", "biharmonic"]):
     ax.legend()
     t1, t2 = cfg["t"]
     stretched = np.interp(path.x * t1 / t2, path.x, curves[t1])
-    width = {t: np.ptp(path.x[np.abs(v) > 1e-7]) for t, v in curves.items()}
+    width = {t: np.ptp(path.x[np.abs(v) > SUPPORT_TOL]) for t, v in curves.items()}
     rows.append({"kind": kind, "t1": t1, "t2": t2, "nodes": path.n,
                  "support_width_t1": width[t1], "support_width_t2": width[t2],
                  "width_ratio": width[t2] / width[t1], "expected_ratio": t2 / t1,

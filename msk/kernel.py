@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from msk import qp
-from msk.certificate import Certificate, certify_problem
+from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
 from msk.errors import KernelError, SolverError
 
 KINDS = ("prebiharmonic", "biharmonic")
@@ -60,15 +60,13 @@ class Kernel:
     @property
     def support(self) -> np.ndarray:
         """(n,) bool: vertices where the kernel is nonzero (|value| above solver precision)."""
-        from msk.certificate import SUPPORT_TOL
-
         return np.abs(self.values) > SUPPORT_TOL
 
 
 def tmax(mesh, y: int, kind: str) -> float:
     """The scale at which the L1 budget stops binding: Area for P_t, sum w|G(.,y)|/G(y,y) for B_t."""
     _check_kind(kind)
-    _check_vertex(mesh, y)
+    check_vertex(y, mesh.n_vertices)
     if kind == "prebiharmonic":
         return float(mesh.area)
     from msk.spectral import global_biharmonic_kernel
@@ -110,7 +108,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
     ``t_max`` may pass a precomputed ``tmax(mesh, y, kind)`` to skip its solve.
     """
     _check_kind(kind)
-    y = _check_vertex(mesh, y)
+    y = check_vertex(y, mesh.n_vertices)
     if kind == "biharmonic":
         formulation = "exact"
     if formulation not in FORMULATIONS:
@@ -201,8 +199,8 @@ def _check_kind(kind: str) -> None:
         raise KernelError(f"unknown kind {kind!r}; choose one of {', '.join(KINDS)}")
 
 
-def _check_vertex(mesh, y) -> int:
-    n = mesh.n_vertices
+def check_vertex(y, n: int) -> int:
+    """``y`` as an int if it is a vertex index in 0..n-1, else :class:`KernelError`."""
     if isinstance(y, bool) or not isinstance(y, int | np.integer) or not 0 <= y < n:
         raise KernelError(f"vertex y = {y!r} is out of range; valid vertices are 0..{n - 1}")
     return int(y)
@@ -221,7 +219,7 @@ def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: s
 
     from tqdm.auto import tqdm
 
-    ys = [_check_vertex(mesh, y) for y in ys]
+    ys = [check_vertex(y, mesh.n_vertices) for y in ys]
     scales = [float(s) for s in scales]
     tasks = [(y, scales, tmax(mesh, y, kind)) for y in ys]
     options = {"kind": kind, "solver": solver, "formulation": formulation}

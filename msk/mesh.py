@@ -14,7 +14,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from msk.errors import MeshError
-from msk.operators import cotan_laplacian, face_areas, vertex_areas
+from msk.operators import cotan_laplacian, face_areas, vertex_areas, vertex_normals
 
 
 class Mesh:
@@ -84,12 +84,7 @@ class Mesh:
     @cached_property
     def vertex_normals(self) -> np.ndarray:
         """(n, 3) unit normals, area-weighted average of the incident face normals."""
-        V, F = self.V, self.F
-        fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-        N = np.zeros_like(V)
-        for c in range(3):
-            np.add.at(N, F[:, c], fn)
-        return N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
+        return vertex_normals(self.V, self.F)
 
     # ---- topology -----------------------------------------------------------------------
     @cached_property

@@ -17,6 +17,17 @@ def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
 
 
+def vertex_normals(V, F) -> np.ndarray:
+    """(n, 3) unit vertex normals, the area-weighted average of the incident face normals."""
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    N = np.zeros_like(V)
+    for c in range(3):
+        np.add.at(N, F[:, c], fn)
+    return N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
+
+
 def _corner_cotangents(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(m, 3) cotangent of the angle at each corner of each triangle."""
     cot = np.empty(F.shape, dtype=np.float64)

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from msk.operators import vertex_normals
+
 SUPERSAMPLE = 2                 # rendered at this many pixels per output pixel along each axis
 NO_VALUE_GRAY = 0.8             # surface colour without values, or where a value is NaN
 ISOLINE_WIDTH = 1.2             # output pixels
@@ -121,7 +123,7 @@ def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600),
     marker_ids = _checked_markers(markers, len(V))
     if isolines < 0:
         raise ValueError(f"isolines must be >= 0, got {isolines}")
-    normals = mesh.vertex_normals if hasattr(mesh, "vertex_normals") else _vertex_normals(V, F)
+    normals = mesh.vertex_normals if hasattr(mesh, "vertex_normals") else vertex_normals(V, F)
 
     W, H = SUPERSAMPLE * width, SUPERSAMPLE * height
     R = view_matrix(view, up)
@@ -244,15 +246,6 @@ def _checked_markers(markers, n: int) -> np.ndarray | None:
 
 
 # ---- geometry -----------------------------------------------------------------------------
-
-def _vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(n, 3) unit area-weighted vertex normals, for meshes given as plain V and F."""
-    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    N = np.zeros_like(V)
-    for c in range(3):
-        np.add.at(N, F[:, c], fn)
-    return N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
-
 
 def _screen(XY: np.ndarray, W: int, H: int) -> tuple[np.ndarray, float]:
     """Camera (x, y) (n, 2) to pixel coordinates (n, 2): column, row (down), centred and fitted.

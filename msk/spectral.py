@@ -33,6 +33,7 @@ import scipy.sparse.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
 from msk.errors import KernelError
+from msk.kernel import check_vertex
 
 HEAT_METHODS = ("expm", "spectral")
 EXACT_DISTANCE_MAX_VERTICES = 5000   # exact biharmonic distance: one solve per vertex
@@ -217,7 +218,7 @@ def global_biharmonic_kernel(domain, y: int) -> GlobalBiharmonicKernel:
         If ``y`` is not a vertex or the domain is disconnected.
     """
     solver = biharmonic_solver(domain)
-    y = _vertex(y, solver.n)
+    y = check_vertex(y, solver.n)
     start = time.perf_counter()
     g = solver.column(y)
     seconds = time.perf_counter() - start
@@ -258,7 +259,7 @@ def biharmonic_distance(domain, y: int, *, k_eig: int | None = None) -> np.ndarr
     """
     L, w = _operators(domain)
     n = len(w)
-    y = _vertex(y, n)
+    y = check_vertex(y, n)
     if k_eig is None:
         if n > EXACT_DISTANCE_MAX_VERTICES:
             raise KernelError(f"exact biharmonic distance needs n <= {EXACT_DISTANCE_MAX_VERTICES} "
@@ -381,7 +382,7 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
     start = time.perf_counter()
     L, w = _operators(domain)
     n = len(w)
-    y = _vertex(y, n)
+    y = check_vertex(y, n)
     ts = np.asarray(ts, dtype=np.float64)
     if ts.ndim != 1 or len(ts) == 0 or not np.all(np.isfinite(ts) & (ts > 0)):
         raise KernelError(f"t must be finite and in the range t > 0, got {ts.tolist()}")
@@ -455,10 +456,6 @@ def _require_connected(L: sp.csc_matrix) -> None:
                           f"use one component, e.g. Mesh.submesh")
 
 
-def _vertex(y, n: int) -> int:
-    if isinstance(y, bool) or not isinstance(y, Integral) or not 0 <= y < n:
-        raise KernelError(f"y={y!r} is not a vertex: the valid range is 0..{n - 1}")
-    return int(y)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
