@@ -93,7 +93,10 @@ def provenance(config: dict) -> dict:
         pass
     return {
         "commit": git("rev-parse", "HEAD"),
-        "uncommitted_changes": bool(git("status", "--porcelain", "--untracked-files=no")),
+        # the workflow's own outputs are being rewritten by this very run: they do not count
+        "uncommitted_changes": bool(git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                                        *(f":!{config[key]}" for key in ("results", "figures")
+                                          if key in config))),
         "date_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "machine": {"host": platform.node(), "cpu": cpu, "cores": os.cpu_count(),
                     "system": platform.platform(), "python": sys.version.split()[0]},
