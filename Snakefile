@@ -28,176 +28,22 @@ def kernel_file(mesh, kind, scale, y=None):
     return f"{WORK}/kernels/{mesh}/{kind}_y{CENTRES[mesh] if y is None else y}_s{scale:g}.npz"
 
 
-FIG1 = config["figure1"]
-FIG4 = config["figure4"]
-FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s, FIG1["y"]) for s in FIG1["scales"]]
-FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
-                for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
+PRODUCTS = []  # every table and figure of the run; each rules/*.smk adds its own
 
 
-PRODUCTS = [
-    f"{RESULTS}/datasets.csv",
-    f"{FIGURES}/gallery.png",
-    f"{FIGURES}/figure1.png",
-    f"{FIGURES}/figure2.png",
-    f"{FIGURES}/figure4.png",
-    f"{RESULTS}/limits.csv",
-    f"{RESULTS}/solver_agreement.csv",
-    f"{RESULTS}/support_growth.csv",
-]
+include: "rules/kernels.smk"
+include: "rules/robustness.smk"
+include: "rules/applications.smk"
+include: "rules/timing.smk"
 
 
 rule all:
+    default_target: True
     input:
         PRODUCTS,
         f"{RESULTS}/report.md",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
-
-
-rule prepare_mesh:
-    """Load a data set by name, validate it and store its arrays and summary."""
-    output:
-        f"{WORK}/meshes/{{name}}.npz",
-    log:
-        f"{LOGS}/prepare_mesh/{{name}}.log",
-    script:
-        "experiments/prepare_mesh.py"
-
-
-rule datasets_table:
-    """One row per mesh: sizes, area, topology."""
-    input:
-        expand(f"{WORK}/meshes/{{name}}.npz", name=config["gallery"]),
-    output:
-        csv=f"{RESULTS}/datasets.csv",
-        md=f"{RESULTS}/datasets.md",
-    log:
-        f"{LOGS}/datasets_table.log",
-    script:
-        "experiments/datasets_table.py"
-
-
-rule gallery:
-    """Every data set, shaded, in one figure."""
-    input:
-        expand(f"{WORK}/meshes/{{name}}.npz", name=config["gallery"]),
-    output:
-        report(f"{FIGURES}/gallery.png", caption="report/gallery.rst", category="Data sets"),
-    params:
-        size=config["render"]["size"],
-    log:
-        f"{LOGS}/gallery.log",
-    script:
-        "experiments/gallery.py"
-
-
-rule kernel:
-    """One kernel column, cached: changing a figure does not recompute kernels."""
-    input:
-        f"{WORK}/meshes/{{mesh}}.npz",
-    output:
-        f"{WORK}/kernels/{{mesh}}/{{kind}}_y{{y}}_s{{scale}}.npz",
-    params:
-        solver=config["solver"],
-    log:
-        f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
-    script:
-        "experiments/kernel.py"
-
-
-rule figure1:
-    """B_t at six scales up to t_max on one shape."""
-    input:
-        mesh=f"{WORK}/meshes/{FIG1['mesh']}.npz",
-        kernels=FIG1_KERNELS,
-    output:
-        figure=report(f"{FIGURES}/figure1.png", caption="report/figure1.rst", category="Kernels"),
-        csv=f"{RESULTS}/figure1_supports.csv",
-    params:
-        size=config["render"]["size"],
-    log:
-        f"{LOGS}/figure1.log",
-    script:
-        "experiments/figure1.py"
-
-
-rule figure2:
-    """P_t and B_t in 1D at t and 2t; the stretching claim C10."""
-    output:
-        figure=report(f"{FIGURES}/figure2.png", caption="report/figure2.rst", category="Kernels"),
-        csv=f"{RESULTS}/figure2_1d.csv",
-        md=f"{RESULTS}/figure2_1d.md",
-    params:
-        cfg=config["figure2"],
-    log:
-        f"{LOGS}/figure2.log",
-    script:
-        "experiments/figure2.py"
-
-
-rule figure4:
-    """P_t and B_t on several models and scales."""
-    input:
-        meshes=[f"{WORK}/meshes/{m}.npz" for m in FIG4["meshes"]],
-        kernels=FIG4_KERNELS,
-    output:
-        report(f"{FIGURES}/figure4.png", caption="report/figure4.rst", category="Kernels"),
-    params:
-        size=config["render"]["size"],
-        scales=FIG4["scales"],
-    log:
-        f"{LOGS}/figure4.log",
-    script:
-        "experiments/figure4.py"
-
-
-rule limits:
-    """C3, C4: the QP at and just above t_max against 1 and G(., y) / G(y, y)."""
-    input:
-        [f"{WORK}/meshes/{m}.npz" for m in config["limits"]["meshes"]],
-    output:
-        csv=f"{RESULTS}/limits.csv",
-        md=f"{RESULTS}/limits.md",
-    params:
-        cfg=config["limits"],
-        centres=CENTRES,
-    log:
-        f"{LOGS}/limits.log",
-    script:
-        "experiments/limits.py"
-
-
-rule solver_agreement:
-    """C7, C9: every solver on the same kernels, and the exact against the nonneg form of P_t."""
-    input:
-        f"{WORK}/meshes/{config['solver_agreement']['mesh']}.npz",
-    output:
-        csv=f"{RESULTS}/solver_agreement.csv",
-        md=f"{RESULTS}/solver_agreement.md",
-    params:
-        cfg=config["solver_agreement"],
-        centres=CENTRES,
-    log:
-        f"{LOGS}/solver_agreement.log",
-    script:
-        "experiments/solver_agreement.py"
-
-
-rule support_growth:
-    """C1, C2: supports on a fine geometric grid of scales; growth through two-rings."""
-    input:
-        f"{WORK}/meshes/{config['support_growth']['mesh']}.npz",
-    output:
-        csv=f"{RESULTS}/support_growth.csv",
-    params:
-        cfg=config["support_growth"],
-        centres=CENTRES,
-        solver=config["solver"],
-    log:
-        f"{LOGS}/support_growth.log",
-    script:
-        "experiments/support_growth.py"
 
 
 rule report:

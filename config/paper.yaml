@@ -19,3 +19,6 @@ solver_agreement:
   scales: [0.01, 0.05, 0.25]
   solvers: [clarabel, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS"]
 support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}
+# --- robustness (rules/robustness.smk) ---
+# --- applications (rules/applications.smk) ---
+# --- timing (rules/timing.smk) ---

@@ -74,5 +74,8 @@ properties:
       steps: {type: integer, minimum: 2}
       eps: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01}
     required: [mesh, smallest, largest, steps]
+  # --- robustness (rules/robustness.smk) ---
+  # --- applications (rules/applications.smk) ---
+  # --- timing (rules/timing.smk) ---
 required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth]
 additionalProperties: false

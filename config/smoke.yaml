@@ -13,3 +13,6 @@ figure4: {meshes: [patch], scales: [0.1]}
 limits: {meshes: [patch], scales: [1.05], solver: clarabel}
 solver_agreement: {mesh: patch, scales: [0.05], solvers: [clarabel, osqp]}
 support_growth: {mesh: patch, smallest: 0.01, largest: 0.1, steps: 4}
+# --- robustness (rules/robustness.smk) ---
+# --- applications (rules/applications.smk) ---
+# --- timing (rules/timing.smk) ---

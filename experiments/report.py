@@ -106,6 +106,11 @@ def c15():
     return (REPRODUCED if worst <= 1e-5 else NOT), text, "support_growth.csv"
 
 
+# --- robustness claims (C5, C6, C8) ---
+# --- application claims (C13, C14) ---
+# --- timing claims (C11, C12) ---
+
+
 CLAIMS = [
     ("C1", "local support: kernels vanish away from y for t < t_max", c1),
     ("C2", "gradual support: grows with t, through two-rings (P)", c2),
@@ -126,6 +131,17 @@ CLAIMS = [
     ("C15", "B_t integrates to zero; P_t is 1 at y and nonnegative", c15),
 ]
 
+# the Markdown tables of the report, in order: (file in results/, section title)
+TABLES = [
+    ("limits.md", "Limits (C3, C4)"),
+    ("solver_agreement.md", "Solvers (C7, C9)"),
+    ("figure2_1d.md", "1D stretching (C10)"),
+    # --- robustness tables ---
+    # --- application tables ---
+    # --- timing tables ---
+    ("datasets.md", "Data sets"),
+]
+
 rows = []
 for claim_id, statement, measure in CLAIMS:
     found = measure() if measure is not None else None
@@ -141,8 +157,7 @@ sections = ["# msk reproduction report", "",
             "run measured. Verdicts are computed from the tables by `experiments/report.py`; "
             "provenance (commit, config, machine) is in `provenance.json`.", "",
             "## Claims", "", claims.to_markdown(index=False), ""]
-for name, title in [("limits.md", "Limits (C3, C4)"), ("solver_agreement.md", "Solvers (C7, C9)"),
-                    ("figure2_1d.md", "1D stretching (C10)"), ("datasets.md", "Data sets")]:
+for name, title in TABLES:
     if (RESULTS / name).exists():
         sections += [f"## {title}", "", (RESULTS / name).read_text(), ""]
 sections += ["## Figures", ""]

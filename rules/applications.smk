@@ -1,0 +1,1 @@
+# (placeholder: rules of this area land here)
