@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke paper lint
+.PHONY: reproduce test smoke paper lint report smoke-report slurm-start slurm-stop slurm-check
 
 $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
@@ -11,17 +11,39 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	touch $@
 
-reproduce: $(VENV)/.installed   ## the reproduction workflow, default config
-	$(BIN)/snakemake --cores 2
+$(VENV)/.installed-cluster: $(VENV)/.installed
+	$(BIN)/pip install -q -e '.[dev,cluster]'
+	touch $@
+
+reproduce: $(VENV)/.installed   ## the reproduction workflow, default config, then its HTML report
+	$(BIN)/snakemake --cores 2 --report results/report.html --report-after-run
 
 paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml)
 	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml
 
-smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder
+smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke)
 	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml
+
+report: $(VENV)/.installed      ## the HTML report (figures, captions, tables) of the last default run
+	$(BIN)/snakemake --report results/report.html
+
+smoke-report: $(VENV)/.installed  ## the same for the last smoke run
+	$(BIN)/snakemake --configfile config/smoke.yaml --report work/smoke/results/report.html
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
 
-lint: $(VENV)/.installed
-	$(BIN)/ruff check msk tests experiments benchmarks
+lint: $(VENV)/.installed        ## ruff on the code, snakemake's linter on the workflow
+	$(BIN)/ruff check msk tests experiments benchmarks cluster
+	$(BIN)/snakemake --lint
+
+# Opt-in, not in CI: a single-node SLURM cluster on this host (Debian's slurm-wlm; root) and the smoke
+# workflow through the SLURM profile (profiles/slurm) into work/slurm-check.
+slurm-start:
+	bash cluster/slurm-start.sh
+
+slurm-stop:
+	bash cluster/slurm-stop.sh
+
+slurm-check: $(VENV)/.installed-cluster
+	bash cluster/slurm-check.sh

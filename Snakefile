@@ -23,9 +23,7 @@ wildcard_constraints:
     scale=r"[0-9.e-]+",
 
 
-def kernel_file(mesh, kind, scale, y=None):
-    """The cached kernel of ``mesh`` at vertex ``y`` (default: the mesh's centre in the config)."""
-    return f"{WORK}/kernels/{mesh}/{kind}_y{CENTRES[mesh] if y is None else y}_s{scale:g}.npz"
+include: "rules/common.smk"
 
 
 PRODUCTS = []  # every table and figure of the run; each rules/*.smk adds its own
@@ -54,10 +52,12 @@ rule report:
         claims=f"{RESULTS}/claims.csv",
         report=f"{RESULTS}/report.md",
     params:
-        results=RESULTS,
-        figures=FIGURES,
+        results=lambda wildcards, output: os.path.dirname(output.report),
+        figures=figures_dir,
     log:
         f"{LOGS}/report.log",
+    conda:
+        "envs/msk.yaml"
     script:
         "experiments/report.py"
 
@@ -73,5 +73,7 @@ rule provenance:
         config=config,
     log:
         f"{LOGS}/provenance.log",
+    conda:
+        "envs/msk.yaml"
     script:
         "experiments/provenance.py"

@@ -26,6 +26,8 @@ rule prepare_mesh:
         f"{WORK}/meshes/{{name}}.npz",
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/prepare_mesh.py"
 
@@ -39,6 +41,8 @@ rule datasets_table:
         md=f"{RESULTS}/datasets.md",
     log:
         f"{LOGS}/datasets_table.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/datasets_table.py"
 
@@ -53,6 +57,8 @@ rule gallery:
         size=config["render"]["size"],
     log:
         f"{LOGS}/gallery.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/gallery.py"
 
@@ -67,6 +73,8 @@ rule kernel:
         solver=config["solver"],
     log:
         f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/kernel.py"
 
@@ -83,6 +91,8 @@ rule figure1:
         size=config["render"]["size"],
     log:
         f"{LOGS}/figure1.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure1.py"
 
@@ -97,6 +107,8 @@ rule figure2:
         cfg=config["figure2"],
     log:
         f"{LOGS}/figure2.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure2.py"
 
@@ -113,6 +125,8 @@ rule figure4:
         scales=FIG4["scales"],
     log:
         f"{LOGS}/figure4.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure4.py"
 
@@ -129,6 +143,8 @@ rule limits:
         centres=CENTRES,
     log:
         f"{LOGS}/limits.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/limits.py"
 
@@ -145,6 +161,8 @@ rule solver_agreement:
         centres=CENTRES,
     log:
         f"{LOGS}/solver_agreement.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/solver_agreement.py"
 
@@ -161,6 +179,8 @@ rule support_growth:
         solver=config["solver"],
     log:
         f"{LOGS}/support_growth.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/support_growth.py"
 
