@@ -11,6 +11,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 min_version("8.0")
 
 configfile: "config/config.yaml"
+report: "report/workflow.rst"
 validate(config, "config/schema.yaml")
 
 RESULTS, FIGURES, WORK = config["results"], config["figures"], config["work"]
@@ -49,7 +50,7 @@ rule report:
     input:
         PRODUCTS,
     output:
-        claims=f"{RESULTS}/claims.csv",
+        claims=report(f"{RESULTS}/claims.csv", caption="report/claims.rst", category="Claims"),
         report=f"{RESULTS}/report.md",
     params:
         results=lambda wildcards, output: os.path.dirname(output.report),

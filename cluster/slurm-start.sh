@@ -20,10 +20,11 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
 fi
 
 node_state() { sinfo -h -N -o %t 2>/dev/null | head -1; }
-if [ -f "$DIR/slurmctld.pid" ] && kill -0 "$(cat "$DIR/slurmctld.pid")" 2>/dev/null \
-   && [ "$(node_state)" = idle ]; then
-    echo "slurm-start: already running ($(sinfo -h -N -o '%N %t %c CPUs %m MB'))"
-    exit 0
+alive() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
+if alive "$DIR/slurmctld.pid" && alive "$DIR/slurmd.pid"; then
+    case "$(node_state)" in
+        idle|mix|alloc) echo "slurm-start: already running ($(sinfo -h -N -o '%N %t %c CPUs %m MB'))"; exit 0 ;;
+    esac
 fi
 
 # --- munge: the key from the Debian package, or a new one
@@ -65,6 +66,7 @@ ReturnToService=2
 SchedulerType=sched/backfill
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU_Memory
+DefMemPerCPU=$((MEM_MB / CPUS))   # a job that asks for no memory gets its CPUs' share
 # no slurmdbd: job records come from slurmctld (kept 15 min, so squeue can report finished jobs) and from the
 # job completion file, one line per finished job
 AccountingStorageType=accounting_storage/none
@@ -87,8 +89,8 @@ PartitionName=main Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 CONF
 
 # --- daemons (they fork into the background and write their pid files)
-slurmctld -c   # -c: a clean start, no jobs from an earlier run of this cluster
-slurmd
+alive "$DIR/slurmctld.pid" || slurmctld -c   # -c: a clean start, no jobs of an earlier run of this cluster
+alive "$DIR/slurmd.pid" || slurmd
 for _ in $(seq "$TIMEOUT"); do
     [ "$(node_state)" = idle ] && break
     sleep 1
