@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke paper lint report smoke-report slurm-start slurm-stop slurm-check
+.PHONY: reproduce test smoke paper lint report slurm-start slurm-stop slurm-check
 
 $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
@@ -18,17 +18,14 @@ $(VENV)/.installed-cluster: $(VENV)/.installed
 reproduce: $(VENV)/.installed   ## the reproduction workflow, default config, then its HTML report
 	$(BIN)/snakemake --cores 2 --report results/report.html --report-after-run
 
-paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml)
-	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml
+paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml), then its HTML report
+	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml --report results/report.html --report-after-run
 
-smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke)
-	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml
+smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke), and its HTML report
+	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run
 
 report: $(VENV)/.installed      ## the HTML report (figures, captions, tables) of the last default run
 	$(BIN)/snakemake --report results/report.html
-
-smoke-report: $(VENV)/.installed  ## the same for the last smoke run
-	$(BIN)/snakemake --configfile config/smoke.yaml --report work/smoke/results/report.html
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
