@@ -15,7 +15,7 @@ keep-going: true
 default-resources:
   mem_mb: 2000
   runtime: 30                  # minutes (sbatch -t)
-  cpus_per_task: 1             # the workflow sets one BLAS thread per job
+# CPUs per job (sbatch --cpus-per-task) are the rule's threads: 1 unless a rule says more (one BLAS thread each)
 
 # The heavy rules, by name. Kernels on 28K-53K meshes near t_max take up to a minute with solver=auto and up
 # to a few minutes with the whole-mesh QP; Table 1 and the descriptor families are sharded, one job per mesh
@@ -40,5 +40,11 @@ set-resources:
     mem_mb: 8000
     runtime: 120
   app_descriptors:             # rules/applications.smk: one descriptor family per (shape, kind)
+    mem_mb: 4000
+    runtime: 60
+  app_correspondence:          # exact geodesics (potpourri3d) for the error of every map
+    mem_mb: 4000
+    runtime: 60
+  robustness_variant:          # rules/robustness.smk: one variant of one experiment, one job each
     mem_mb: 4000
     runtime: 60
