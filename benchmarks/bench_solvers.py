@@ -7,7 +7,8 @@ On the 28K-vertex bunny, five centres drawn by ``np.random.default_rng(0)``, P_t
   seconds, support_vertices, max_abs_diff_vs_clarabel, kkt_worst);
 - ``benchmarks/out/bench_solvers_summary.csv``: medians per (kind, scale, solver) and speed-ups;
 - ``benchmarks/out/bench_solvers_extra.csv``: a 20-scale family against one kernel at t_max, a fixed
-  absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory.
+  absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory;
+- with ``--results PATH`` (the workflow's rule bench_solvers), all of them in one tidy CSV there.
 
 t_max is computed once per centre and passed to both solvers (its time is reported apart); the
 mesh's Laplacian, areas and adjacency are built before timing. Run from the repository root::
@@ -26,7 +27,9 @@ import numpy as np
 import pandas as pd
 
 import msk
+from msk import variants
 from msk.errors import SolverError
+from msk.io import atomic_path
 from msk.kernel import kernel, kernels, tmax
 
 SCALES = [1 / 256, 1 / 64, 1 / 16, 1 / 4, 1.0]
@@ -39,6 +42,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true",
                         help="2 centres, no Clarabel above scale 1/64, a 5-scale family")
     parser.add_argument("--out", default="benchmarks/out", help="output folder (default benchmarks/out/)")
+    parser.add_argument("--results", help="also write one tidy CSV of the summary (medians, speed-ups) "
+                        "and the extra measures (family, refinement, peak memory) there")
+    parser.add_argument("--results-md", help="and its Markdown rendering there")
     parser.add_argument("--memory", action="store_true",
                         help="only the peak-memory rows, replaced in bench_solvers_extra.csv")
     args = parser.parse_args()
@@ -71,6 +77,24 @@ def main() -> None:
         pd.DataFrame(extra).to_csv(out / "bench_solvers_extra.csv", index=False)
     print()
     print(pd.DataFrame(extra).to_markdown(index=False, floatfmt=".4g"))
+    if args.results:
+        _results(summary, pd.DataFrame(extra), args.results, args.results_md)
+
+
+def _results(summary: pd.DataFrame, extra: pd.DataFrame, csv_path, md_path) -> None:
+    """One tidy table: a row per (kind, scale) of medians and speed-ups (measure "speedup"), then
+    the family, refinement and peak-memory rows; Markdown beside it (the memory rows apart)."""
+    from msk.workflow import write_table
+
+    table = pd.concat([summary.assign(measure="speedup"), extra], ignore_index=True)
+    table = table[["measure"] + [c for c in table.columns if c != "measure"]]
+    write_table(table, csv_path)
+    if md_path:
+        memory = extra[extra.measure == "memory"].dropna(axis=1, how="all")
+        text = (summary.to_markdown(index=False, floatfmt=".3g") + "\n\nPeak memory of one kernel:\n\n"
+                + memory.to_markdown(index=False, floatfmt=".4g") + "\n")
+        with atomic_path(md_path) as tmp:
+            Path(tmp).write_text(text)
 
 
 def _prepared(mesh):
@@ -170,14 +194,8 @@ def _family(mesh, y, table, n_scales: int) -> list[dict]:
 
 
 def _subdivided(mesh):
-    """The mesh subdivided once at edge midpoints (pymeshlab); old vertices keep their ids."""
-    import pymeshlab
-
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F.astype(np.int32)))
-    ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=pymeshlab.PercentageValue(0.0))
-    m = ms.current_mesh()
-    return msk.Mesh(m.vertex_matrix(), m.face_matrix(), name=f"{mesh.name}-subdivided")
+    """The mesh subdivided once at edge midpoints (:func:`msk.variants.subdivided`)."""
+    return variants.subdivided(mesh, mesh.n_vertices + 1).mesh
 
 
 def _refinement(mesh, y) -> list[dict]:

@@ -1,0 +1,202 @@
+"""Rule table1_gather: Table 1 from the per-mesh timings, beside the paper's, and its log-log plot.
+
+Writes ``table1.csv`` (tidy: one row per timed call), ``table1.md`` (the paper's layout: one row
+per mesh, for each t the median seconds of each method and the paper's figure beside them),
+``table1_slopes.csv`` / ``.md`` (least-squares slope of log seconds against log |V| over the first
+shape's meshes, ours and the paper's) and the plot ``table1_loglog.png``.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from msk.io import atomic_path
+from msk.workflow import save_figure, start_log, write_table
+
+# The paper's Table 1 (seconds; MATLAB + MOSEK, 3.06 GHz Intel T9900 laptop, single thread).
+# Columns t_max/4, /16, /64, /256 (kernels) and t = 1/4 ... 1/256 on unit area (heat); None: ">600"
+# (">1200" on the last row). Its last two rows are other models (TOSCA cat0, michael0).
+PAPER_VERTICES = [2000, 4300, 8000, 16000, 27900, 52600]
+PAPER = {
+    "B": [[0.47, 0.42, 0.41, 0.36], [0.94, 0.97, 1.00, 0.92], [2.08, 2.01, 1.65, 1.92],
+          [5.16, 5.66, 7.35, 6.30], [8.74, 14.52, 9.75, 8.86], [28.91, 26.41, 25.10, 22.78]],
+    "P": [[0.31, 0.31, 0.31, 0.27], [0.56, 0.61, 0.59, 0.51], [1.09, 1.33, 1.23, 1.06],
+          [3.20, 3.60, 4.21, 3.28], [5.12, 5.72, 6.33, 6.45], [12.84, 14.10, 17.58, 15.83]],
+    "expm": [[3.01, 0.91, 0.33, 0.12], [29.94, 7.56, 2.52, 0.83], [151.81, 49.42, 15.66, 4.83],
+             [206.63, 65.08, 21.34, 6.40], [None, None, None, 599.08], [None, None, None, None]],
+    "spectral": [[0.07, 0.11, 0.40, 9.29], [0.16, 0.18, 0.98, 17.25], [0.33, 0.41, 3.32, 38.67],
+                 [0.70, 0.71, 5.11, 46.93], [1.60, 1.60, 11.30, 107.03], [0.17, 0.17, 0.74, 14.78]],
+}
+PAPER_CAP = [None, None, None, None, 600, 1200]
+PAPER_SCALES = [1 / 4, 1 / 16, 1 / 64, 1 / 256]
+KERNEL_SOLVERS = ["auto", "clarabel", "cvxpy:CLARABEL"]
+FAMILIES = [("B", KERNEL_SOLVERS, "B"), ("P", KERNEL_SOLVERS, "P"),
+            ("heat", ["expm"], "expm"), ("heat", ["spectral"], "spectral")]
+SHORT = {"auto": "auto", "clarabel": "clarabel", "cvxpy:CLARABEL": "cvxpy", "expm": "expm",
+         "spectral": "spectral"}
+
+
+def fraction(scale: float) -> str:
+    return f"1/{round(1 / scale)}"
+
+
+def cells(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per (shape, mesh, family, method, scale): median seconds of the finished calls and
+    whether any call was over the cap (or skipped after one)."""
+    timed = table[table.method != "tmax"]
+    keys = ["shape", "target_vertices", "mesh", "vertices", "family", "method", "scale"]
+    return timed.groupby(keys).agg(
+        median_seconds=("seconds", "median"), calls=("seconds", "count"),
+        capped=("status", lambda s: bool(s.isin(["over cap", "skipped"]).any())),
+        failed=("status", lambda s: int((s == "failed").sum()))).reset_index()
+
+
+def paper_row(vertices: int) -> int | None:
+    """Index of the paper's row of about ``vertices`` vertices (within 10 %), else None."""
+    i = int(np.argmin([abs(v - vertices) for v in PAPER_VERTICES]))
+    return i if abs(PAPER_VERTICES[i] - vertices) <= 0.1 * PAPER_VERTICES[i] else None
+
+
+def paper_value(key: str, row: int | None, j: int) -> str:
+    if row is None:
+        return ""
+    value = PAPER[key][row][j]
+    return f">{PAPER_CAP[row]}" if value is None else f"{value:.3g}"
+
+
+def markdown(cell: pd.DataFrame, cap: float) -> str:
+    """The paper's layout, one section per column group; our medians beside the paper's."""
+    meshes = cell[["shape", "mesh", "vertices"]].drop_duplicates()
+    order = {shape: i for i, shape in enumerate(cell["shape"].unique())}
+    meshes = meshes.assign(order=meshes["shape"].map(order)).sort_values(["order", "vertices"])
+    index = cell.set_index(["mesh", "family", "method", "scale"])
+    out = []
+    for family, methods, key in FAMILIES:
+        title = {"B": "Multiscale biharmonic B_t", "P": "Multiscale pre-biharmonic P_t",
+                 "expm": "Heat, matrix exponential", "spectral": "Heat, spectral sum"}[key]
+        scales = "t = t_max/4 ... t_max/256" if family != "heat" else "t = 1/4 ... 1/256 on unit area"
+        rows = []
+        for m in meshes.itertuples():
+            row = {"mesh": m.mesh, "|V|": m.vertices}
+            p = paper_row(m.vertices)
+            for j, scale in enumerate(PAPER_SCALES):
+                for method in methods:
+                    found = index.loc[(m.mesh, family, method, scale)] \
+                        if (m.mesh, family, method, scale) in index.index else None
+                    if found is None:
+                        text = "-"
+                    elif found.capped:
+                        text = f">{cap:g}"
+                    elif found.failed and not found.calls:
+                        text = "failed"
+                    else:
+                        text = f"{found.median_seconds:.3g}"
+                    row[f"{fraction(scale)} {SHORT[method]}"] = text
+                row[f"{fraction(scale)} paper"] = paper_value(key, p, j)
+            rows.append(row)
+        out += [f"### {title} ({scales}), seconds", "", pd.DataFrame(rows).to_markdown(index=False), ""]
+    return "\n".join(out)
+
+
+def fit(x, y) -> float:
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def slopes(cell: pd.DataFrame, shape: str) -> pd.DataFrame:
+    """Log-log slopes over ``shape``'s meshes: per method and scale, and of the maximum over the
+    scales (the paper's statement: 'the maximum time over t is about linear in the mesh size')."""
+    mine = cell[(cell["shape"] == shape) & ~cell.capped & (cell.calls > 0)]
+    rows = []
+    for (family, method), part in mine.groupby(["family", "method"]):
+        key = family if family != "heat" else method
+        for scale, one in list(part.groupby("scale")) + [("max", None)]:
+            if one is None:     # maximum over the scales, on meshes where every scale finished
+                wide = part.pivot_table(index="vertices", columns="scale", values="median_seconds")
+                wide = wide.dropna()
+                xs, ys = wide.index.to_numpy(float), wide.max(axis=1).to_numpy()
+                j_paper = list(range(4))
+            else:
+                xs, ys = one.vertices.to_numpy(float), one.median_seconds.to_numpy()
+                j_paper = [PAPER_SCALES.index(scale)] if scale in PAPER_SCALES else []
+            paper_x, paper_y = [], []
+            for i, v in enumerate(PAPER_VERTICES):
+                values = [PAPER[key][i][j] for j in j_paper]
+                if j_paper and all(value is not None for value in values):
+                    paper_x.append(v)
+                    paper_y.append(max(values))
+            rows.append({"shape": shape, "family": family, "method": method,
+                         "scale": scale if scale == "max" else fraction(scale),
+                         "meshes": len(xs), "smallest_vertices": int(xs.min()) if len(xs) else None,
+                         "largest_vertices": int(xs.max()) if len(xs) else None,
+                         "slope": fit(xs, ys) if len(xs) >= 3 else np.nan,
+                         "paper_slope": fit(paper_x, paper_y) if len(paper_x) >= 3 else np.nan,
+                         "paper_meshes": len(paper_x)})
+    return pd.DataFrame(rows)
+
+
+def plot(cell: pd.DataFrame, cap: float, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = dict(zip(PAPER_SCALES, ["#1b9e77", "#d95f02", "#7570b3", "#e7298a"], strict=True))
+    styles = {"auto": "-", "clarabel": "--", "cvxpy:CLARABEL": ":", "expm": "-", "spectral": "-"}
+    shapes = list(cell["shape"].unique())
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.6), sharey=True)
+    for ax, (family, methods, key) in zip(axes, FAMILIES, strict=True):
+        for j, scale in enumerate(PAPER_SCALES):
+            c = colours[scale]
+            label = fraction(scale) if family != "heat" else f"t={fraction(scale)}"
+            paper_y = [PAPER[key][i][j] for i in range(len(PAPER_VERTICES))]
+            ax.plot(PAPER_VERTICES, [np.nan if v is None else v for v in paper_y], color=c, lw=4,
+                    alpha=0.2, label=f"paper {label}")
+            for method in methods:
+                for k, shape in enumerate(shapes):
+                    one = cell[(cell.family == family) & (cell.method == method) & (cell.scale == scale)
+                               & (cell["shape"] == shape)].sort_values("vertices")
+                    if one.empty:
+                        continue
+                    y = np.where(one.capped, np.nan, one.median_seconds)
+                    ax.plot(one.vertices, y, styles[method], color=c, marker="o" if k == 0 else "s",
+                            mfc=c if k == 0 else "none",
+                            label=f"{SHORT[method]} {label}" + (f" ({shape})" if k else ""))
+                    over = one[one.capped]
+                    ax.plot(over.vertices, np.full(len(over), cap), "^", color=c, ms=9, mfc="none")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("|V|")
+        ax.set_title({"B": "B_t", "P": "P_t", "expm": "heat, expm", "spectral": "heat, spectral"}[key])
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+    axes[0].set_ylabel("seconds (median)")
+    fig.suptitle(f"Table 1: time against mesh size (log-log). Thick pale lines: the paper (MATLAB + "
+                 f"MOSEK, 2011 laptop); open triangles: over the {cap:g} s cap; squares: the second "
+                 "shape", fontsize=9)
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+log = start_log(snakemake)  # noqa: F821
+cap = snakemake.params.cap  # noqa: F821
+table = pd.concat([pd.read_csv(p) for p in snakemake.input], ignore_index=True)  # noqa: F821
+table["cap_seconds"] = cap
+write_table(table, snakemake.output.csv)  # noqa: F821
+cell = cells(table)
+t_max_seconds = table[table.method == "tmax"].groupby("mesh").seconds.median()
+header = ("Seconds per kernel column, median over centres and repeats (see table1.csv). Ours: this "
+          "machine, one process per mesh, one BLAS thread; `auto` is msk's local solver, `clarabel` "
+          "the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and Clarabel. `paper`: "
+          "Rustamov's Table 1, MATLAB + MOSEK on a 3.06 GHz laptop, single thread, 2011; its two "
+          "largest rows are other models (TOSCA cat0, michael0). Compare shapes and ratios, not "
+          f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s (or not run after a cheaper call "
+          "of the same method was). B_t's t_max (one sparse factorisation) is timed apart: "
+          + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ".")
+with atomic_path(snakemake.output.md) as tmp:  # noqa: F821
+    Path(tmp).write_text(header + "\n\n" + markdown(cell, cap) + "\n")
+first_shape = table["shape"].iloc[0]
+slope = slopes(cell, first_shape)
+write_table(slope, snakemake.output.slopes, snakemake.output.slopes_md, floatfmt=".2f")  # noqa: F821
+log.info("slopes:\n%s", slope.to_string())
+plot(cell, cap, snakemake.output.figure)  # noqa: F821

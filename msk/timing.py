@@ -1,0 +1,99 @@
+"""Helpers of the timing experiments (Table 1): a call timed in a forked child and stopped at a cap,
+and one shape brought to a given number of vertices.
+
+:func:`timed_call` runs the call in a child forked from this process, so the child sees every
+operator already built and cached here (the Laplacian, the areas, a factorisation), and the time
+is measured inside it around the call alone. A call still running at the cap is killed: the
+paper's Table 1 reports such calls as ">600".
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from collections.abc import Callable
+
+from msk import variants
+from msk.errors import MeshError
+from msk.mesh import Mesh
+
+DECIMATION_SEEDS = (None, 0, 1, 2)   # face orders tried when a decimation is not a valid mesh
+
+
+def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict | None]:
+    """Run ``fn()`` in a forked child and time it there, giving up after ``cap`` seconds.
+
+    Parameters
+    ----------
+    fn : callable returning a dict (picklable), e.g. facts about the result
+    cap : seconds, > 0
+
+    Returns
+    -------
+    (seconds, info)
+        ``fn``'s wall time and its dict; ``(None, None)`` if it did not finish within ``cap``
+        seconds (the child is killed); ``(None, {"error": "Type: message"})`` if it raised.
+    """
+    if not cap > 0:
+        raise ValueError(f"cap must be > 0 seconds, got {cap}")
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+
+    def child():
+        start = time.perf_counter()
+        try:
+            info = fn()
+        except Exception as exc:  # noqa: BLE001  (reported to the parent, which goes on)
+            send.send((None, {"error": f"{type(exc).__name__}: {exc}"}))
+            return
+        send.send((time.perf_counter() - start, info))
+
+    process = context.Process(target=child, daemon=True)
+    process.start()
+    send.close()
+    result = (None, None)
+    if receive.poll(cap):
+        try:
+            result = receive.recv()
+        except EOFError:
+            process.join()
+            raise RuntimeError(f"the timed call died in its child (exit code {process.exitcode})") from None
+    if process.is_alive():
+        process.kill()
+    process.join()
+    receive.close()
+    return result
+
+
+def resized(mesh: Mesh, n: int) -> Mesh:
+    """``mesh`` brought to about ``n`` vertices (within 1 %).
+
+    The mesh itself if it is within 1 % of ``n``; else, when ``n`` is larger, midpoint
+    subdivision (:func:`msk.variants.subdivided`: one round maps v vertices to about 4 v) up to
+    at least ``n``, kept as is if within 1 %; then quadric decimation to ``n``
+    (:func:`msk.variants.decimated`, trying the face orders of :data:`DECIMATION_SEEDS` when one
+    leaves an invalid mesh).
+
+    Raises
+    ------
+    ValueError
+        If ``n`` < 4.
+    MeshError
+        If no decimation to ``n`` is a valid mesh.
+    """
+    if n < 4:
+        raise ValueError(f"a mesh needs at least 4 vertices, asked {n}")
+    if abs(mesh.n_vertices - n) <= 0.01 * n:
+        return mesh
+    if n > mesh.n_vertices:
+        mesh = variants.subdivided(mesh, n).mesh
+        if abs(mesh.n_vertices - n) <= 0.01 * n:
+            return mesh
+    errors = []
+    for seed in DECIMATION_SEEDS:
+        try:
+            return variants.decimated(mesh, n, seed=seed).mesh
+        except MeshError as exc:
+            errors.append(str(exc))
+    raise MeshError(f"{mesh.name}: no decimation to {n} vertices is a valid mesh (seeds "
+                    f"{DECIMATION_SEEDS}): {errors[-1]}")
