@@ -21,3 +21,21 @@ support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}
 # --- robustness (rules/robustness.smk) ---
 # --- applications (rules/applications.smk) ---
 # --- timing (rules/timing.smk) ---
+# Table 1: one job per mesh (shape: target vertex counts; decimated below, subdivided above the
+# shape's own size). Kernels at scales t/t_max, heat at t on unit area; calls over cap_seconds are
+# recorded as "> cap". The whole-mesh QP (12-54 s per kernel at 28K) is timed at two scales here.
+table1:
+  series: [{shape: bunny, sizes: [2000, 4300, 8000, 16000]}, {shape: human, sizes: [8000, 13380]}]
+  scales: [0.25, 0.0625, 0.015625, 0.00390625]
+  whole_mesh_scales: [0.25, 0.00390625]
+  heat_t: [0.25, 0.0625, 0.015625, 0.00390625]
+  centres: 3
+  slow_centres: 1
+  repeats: 3
+  repeat_below_seconds: 1.0
+  cap_seconds: 30
+  seed: 0
+# Figure 6 (C12): heat support = where H >= heat_threshold max H; P_t, B_t matched in support area
+figure6: {mesh: human, y: 10764, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
+          area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
+bench_solvers: false  # issue 4's benchmark on the 28K bunny (about 30 min): paper config only

@@ -22,3 +22,19 @@ support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}
 # --- robustness (rules/robustness.smk) ---
 # --- applications (rules/applications.smk) ---
 # --- timing (rules/timing.smk) ---
+# Table 1 at the paper's sizes (2K ... 53K; the second shape at the two largest), every scale
+table1:
+  series: [{shape: bunny, sizes: [2000, 4300, 8000, 16000, 28088, 53000]},
+           {shape: human, sizes: [13380, 53514]}]
+  scales: [0.25, 0.0625, 0.015625, 0.00390625]
+  whole_mesh_scales: [0.25, 0.0625, 0.015625, 0.00390625]
+  heat_t: [0.25, 0.0625, 0.015625, 0.00390625]
+  centres: 5
+  slow_centres: 1
+  repeats: 3
+  repeat_below_seconds: 1.0
+  cap_seconds: 60
+  seed: 0
+figure6: {mesh: human, y: 10764, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
+          area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
+bench_solvers: true

@@ -77,5 +77,46 @@ properties:
   # --- robustness (rules/robustness.smk) ---
   # --- applications (rules/applications.smk) ---
   # --- timing (rules/timing.smk) ---
-required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth]
+  table1:
+    type: object
+    description: Table 1 timings (rules/timing.smk)
+    properties:
+      series:
+        type: array
+        minItems: 1
+        description: per shape (a data set name), the target vertex counts; the first gives the slopes
+        items:
+          type: object
+          properties:
+            shape: {type: string}
+            sizes: {type: array, items: {type: integer, minimum: 100}, minItems: 1}
+          required: [shape, sizes]
+          additionalProperties: false
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1}
+      whole_mesh_scales: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}}
+      heat_t: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      centres: {type: integer, minimum: 1}
+      slow_centres: {type: integer, minimum: 1}
+      repeats: {type: integer, minimum: 1}
+      repeat_below_seconds: {type: number, minimum: 0}
+      cap_seconds: {type: number, exclusiveMinimum: 0}
+      seed: {type: integer, minimum: 0}
+    required: [series, scales, whole_mesh_scales, heat_t, centres, slow_centres, repeats,
+               repeat_below_seconds, cap_seconds, seed]
+  figure6:
+    type: object
+    description: heat kernel against support-matched P_t and B_t (C12)
+    properties:
+      mesh: {type: string}
+      y: {type: integer, minimum: 0}
+      heat_t: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      heat_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      area_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      levels: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1}
+      points_per_isoline: {type: integer, minimum: 3}
+    required: [mesh, y, heat_t, heat_threshold, area_tolerance, levels, points_per_isoline]
+  bench_solvers:
+    type: boolean
+    description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers]
 additionalProperties: false

@@ -16,3 +16,17 @@ support_growth: {mesh: patch, smallest: 0.01, largest: 0.1, steps: 4}
 # --- robustness (rules/robustness.smk) ---
 # --- applications (rules/applications.smk) ---
 # --- timing (rules/timing.smk) ---
+table1:
+  series: [{shape: bunny, sizes: [400, 800, 1600]}, {shape: cow, sizes: [800, 1600]}]
+  scales: [0.25, 0.00390625]
+  whole_mesh_scales: [0.25]
+  heat_t: [0.25, 0.00390625]
+  centres: 2
+  slow_centres: 1
+  repeats: 1
+  repeat_below_seconds: 1.0
+  cap_seconds: 2
+  seed: 0
+figure6: {mesh: cow, y: 1500, heat_t: [0.015625, 0.0625], heat_threshold: 0.1,
+          area_tolerance: 0.05, levels: [0.5], points_per_isoline: 40}
+bench_solvers: false
