@@ -296,32 +296,48 @@ def decimated(mesh: Mesh, n_vertices: int, *, seed=None) -> Variant:
     return Variant(coarse, vertex_map, what, fine_to_coarse=fine_to_coarse)
 
 
-def subdivided(mesh: Mesh, n_vertices_at_least: int) -> Variant:
-    """Uniform midpoint subdivision (pymeshlab) repeated until the mesh has at least
-    ``n_vertices_at_least`` vertices; each round splits every triangle into four.
+def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint") -> Variant:
+    """Uniform subdivision (pymeshlab) repeated until the mesh has at least
+    ``n_vertices_at_least`` vertices; each round splits every triangle into four, adding one vertex
+    per edge.
 
-    The surface, hence the area, is unchanged. pymeshlab keeps the original vertices first, in
-    their order and at their positions (checked), so ``vertex_map`` is ``0..n-1`` followed by
-    -1 for the edge midpoints.
+    Parameters
+    ----------
+    mesh : Mesh
+    n_vertices_at_least : int
+    scheme : "midpoint" or "butterfly"
+        "midpoint": the new vertices are the edge midpoints, so the surface, hence the area, is
+        unchanged (but every new vertex is collinear with an edge, which quadric decimation of the
+        result turns into zero-area faces); "butterfly": the interpolating butterfly scheme (Dyn
+        et al. 1990) places them on a smooth surface through the original vertices.
+
+    Returns
+    -------
+    Variant
+        pymeshlab keeps the original vertices first, in their order and at their positions
+        (checked), so ``vertex_map`` is ``0..n-1`` followed by -1 for the new vertices.
     """
     import pymeshlab
 
+    if scheme not in ("midpoint", "butterfly"):
+        raise ValueError(f"unknown subdivision scheme {scheme!r}; choose 'midpoint' or 'butterfly'")
+    split = f"meshing_surface_subdivision_{scheme}"
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F))
     rounds = 0
     while ms.current_mesh().vertex_number() < n_vertices_at_least:
         # threshold 0: every edge is longer than it, so every edge is split
-        ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=pymeshlab.PureValue(0))
+        getattr(ms, split)(iterations=1, threshold=pymeshlab.PureValue(0))
         rounds += 1
     out = ms.current_mesh()
     V, F = out.vertex_matrix(), out.face_matrix()
     n = mesh.n_vertices
     if not np.array_equal(V[:n], mesh.V):
-        raise RuntimeError("pymeshlab's midpoint subdivision moved or reordered the original "
+        raise RuntimeError(f"pymeshlab's {scheme} subdivision moved or reordered the original "
                            "vertices; the vertex map would be wrong")
     vertex_map = np.concatenate([np.arange(n), np.full(len(V) - n, -1)])
     return Variant(Mesh(V, F, name=f"{mesh.name}-subdivided{len(V)}"), vertex_map,
-                   f"subdivided: {rounds} rounds of midpoint subdivision to {len(V)} vertices")
+                   f"subdivided: {rounds} rounds of {scheme} subdivision to {len(V)} vertices")
 
 
 def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", remesh: bool = False,
@@ -571,6 +587,52 @@ def match_vertex(y: int, source: Mesh, target: Mesh, vertex_map=None) -> int:
     return int(np.argmin(((target.V - source.V[y]) ** 2).sum(axis=1)))
 
 
+def compare_variant(original: Mesh, f, variant: Variant, g, *, on: str = "original",
+                    by: str = "vertex map", support_tol: float = 1e-7) -> dict:
+    """:func:`compare` a function ``f`` on ``original`` with ``g`` on ``variant.mesh``.
+
+    Parameters
+    ----------
+    original : Mesh
+    f : (n_original,) array_like
+    variant : Variant
+        Made from ``original``.
+    g : (n_variant,) array_like
+    on : "original" or "variant"
+        The mesh the two are compared on (its vertex areas weigh the measures); the other
+        function is carried to it with :func:`transfer`.
+    by : "vertex map" or "closest point"
+        How it is carried: through ``variant.vertex_map`` (vertices without a match, and every
+        vertex when the map is None, by closest point) or by closest point and barycentric
+        interpolation only (a decimation's surviving vertices have moved).
+    support_tol : float
+        See :func:`compare`.
+
+    Returns
+    -------
+    dict
+        The measures of :func:`compare` and ``transfer``, e.g. "variant -> original by vertex
+        map".
+    """
+    if on not in ("original", "variant"):
+        raise ValueError(f"on must be 'original' or 'variant', got {on!r}")
+    if by not in ("vertex map", "closest point"):
+        raise ValueError(f"by must be 'vertex map' or 'closest point', got {by!r}")
+    mapped = by == "vertex map" and variant.vertex_map is not None
+    if on == "variant":
+        a = transfer(f, original, variant.mesh,
+                     vertex_map=variant.vertex_map if mapped else None)
+        b, w = g, variant.mesh.vertex_areas
+    else:
+        a = f
+        b = transfer(g, variant.mesh, original,
+                     vertex_map=variant.inverse_map(original.n_vertices) if mapped else None)
+        w = original.vertex_areas
+    source, target = ("original", "variant") if on == "variant" else ("variant", "original")
+    return compare(a, b, w, support_tol=support_tol) | {
+        "transfer": f"{source} -> {target} by {'vertex map' if mapped else 'closest point'}"}
+
+
 def compare(a, b, w, *, support_tol: float = 1e-7) -> dict:
     """Differences between two kernels on the same mesh (both 1 at their centre).
 
@@ -590,8 +652,11 @@ def compare(a, b, w, *, support_tol: float = 1e-7) -> dict:
     Returns
     -------
     dict
-        ``max_abs``: max |a - b|; ``rms``: sqrt(sum w (a - b)^2 / sum w); ``iou``: area of the
-        intersection of the supports over the area of their union (1.0 if both are empty);
+        ``max_abs``: max |a - b|; ``rms``: sqrt(sum w (a - b)^2 / sum w); ``rms_support``: the
+        same sum over the union of the supports only (a local kernel's RMS over the whole mesh
+        shrinks with the area outside it; this one does not; 0.0 if both are empty); ``iou``:
+        area of the intersection of the supports over the area of their union (1.0 if both are
+        empty);
         ``correlation``: area-weighted Pearson correlation (nan if a kernel is constant).
     """
     a, b, w = (np.asarray(v, dtype=np.float64) for v in (a, b, w))
@@ -601,7 +666,9 @@ def compare(a, b, w, *, support_tol: float = 1e-7) -> dict:
     da, db = a - w @ a / w.sum(), b - w @ b / w.sum()
     with np.errstate(divide="ignore", invalid="ignore"):
         correlation = (w @ (da * db)) / np.sqrt((w @ da**2) * (w @ db**2))
+    both = sa | sb
     return {"max_abs": float(np.abs(diff).max()),
             "rms": float(np.sqrt(w @ diff**2 / w.sum())),
+            "rms_support": float(np.sqrt(w[both] @ diff[both]**2 / union)) if union > 0 else 0.0,
             "iou": float(w[sa & sb].sum() / union) if union > 0 else 1.0,
             "correlation": float(correlation)}

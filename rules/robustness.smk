@@ -1,1 +1,148 @@
-# (placeholder: rules of this area land here)
+# Kernels on mesh variants against the original's: noise, tessellation, deformation, partial models
+# (Figure 5; claims C5, C6, C8). One job per variant ("shard"), then one table and plot per experiment.
+
+ROB = config["robustness"]
+EXPERIMENTS = ["noise", "tessellation", "deformation", "partial"]
+
+
+def _robustness_shards():
+    """Every variant job: (experiment, name) -> what to build, the original and how to compare."""
+    shards = {}
+    noise = ROB["noise"]
+    for direction in noise["directions"]:
+        for sigma in noise["sigmas"]:
+            shards["noise", f"{direction}-{sigma:g}"] = {
+                "variant": {"type": "noise", "sigma": sigma, "direction": direction, "seed": noise["seed"]},
+                "mesh": noise["mesh"], "y": noise["y"], "scales": noise["scales"],
+                "same": "scale", "on": "original", "by": "vertex map", "support_tol": 1e-7}
+    tess = ROB["tessellation"]
+    for n in tess["sizes"]:
+        shards["tessellation", str(n)] = {
+            "variant": {"type": "decimate", "n_vertices": n, "seed": tess["seed"]},
+            "mesh": tess["mesh"], "y": tess["y"], "scales": tess["scales"],
+            "same": "scale", "on": "variant", "by": "closest point", "support_tol": 1e-3}
+    deform = ROB["deformation"]
+    same_connectivity = {"scales": deform["scales"], "same": "scale", "on": "original",
+                         "by": "vertex map", "support_tol": 1e-7}
+    for pose in deform["poses"]["poses"]:
+        shards["deformation", f"pose-{pose}"] = {"variant": {"type": "pose", "pose": pose},
+                                                  "mesh": "human", "y": deform["poses"]["y"],
+                                                  **same_connectivity}
+    bend = deform["bend"]
+    shards["deformation", "bent"] = {"variant": {"type": "bend", "angle_deg": bend["angle_deg"]},
+                                     "mesh": bend["mesh"], "y": bend["y"], **same_connectivity}
+    controls = deform["controls"]
+    shards["deformation", "rigid"] = {"variant": {"type": "rigid", "seed": controls["seed"]},
+                                      "mesh": controls["mesh"], "y": controls["y"], **same_connectivity}
+    shards["deformation", "scaled"] = {"variant": {"type": "scale", "factor": controls["factor"]},
+                                       "mesh": controls["mesh"], "y": controls["y"], **same_connectivity}
+    partial = ROB["partial"]
+    sub = partial["submesh"]
+    shards["partial", "submesh"] = {"variant": {"type": "submesh", "around": sub["around"], "rings": 2},
+                                    "mesh": sub["mesh"], "y": sub["y"],
+                                    "scales": sorted(set(partial["scales"]) | {sub["around"]}),
+                                    "same": "t", "on": "variant", "by": "vertex map", "support_tol": 1e-7}
+    for name, cut in partial["cuts"].items():
+        shards["partial", name] = {
+            "variant": {"type": "cut", "normal": cut["normal"], "offset": cut["offset"], "keep": cut["keep"]},
+            "mesh": cut["mesh"], "y": cut["y"], "scales": partial["scales"],
+            "same": "t", "on": "variant", "by": "closest point", "support_tol": 1e-3}
+    return shards
+
+
+SHARDS = _robustness_shards()
+
+
+def _shard_files(experiment, ext):
+    return [f"{WORK}/robustness/{e}/{v}.{ext}" for e, v in SHARDS if e == experiment]
+
+
+def _references(shard):
+    return [kernel_file(shard["mesh"], kind, s, shard["y"])
+            for kind in ("prebiharmonic", "biharmonic") for s in shard["scales"]]
+
+
+PRODUCTS += [f"{RESULTS}/robustness_{e}.csv" for e in EXPERIMENTS]
+PRODUCTS += [f"{FIGURES}/robustness_{e}.png" for e in EXPERIMENTS]
+PRODUCTS += [f"{FIGURES}/figure5.png"]
+
+
+wildcard_constraints:
+    experiment="|".join(EXPERIMENTS),
+    variant=r"[A-Za-z0-9.\-]+",
+
+
+rule resampled_mesh:
+    """<data set>-sub<n>: the data set subdivided (midpoint) past n vertices, then decimated to n."""
+    output:
+        f"{WORK}/meshes/{{base}}-sub{{n}}.npz",
+    wildcard_constraints:
+        base=r"[a-z0-9]+",
+        n=r"\d+",
+    log:
+        f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/robustness_resample.py"
+
+
+ruleorder: resampled_mesh > prepare_mesh
+
+
+rule robustness_variant:
+    """One variant of one experiment: its kernels at the original's scales (or budgets t), measured
+    against the original's cached kernels."""
+    input:
+        mesh=lambda wc: f"{WORK}/meshes/{SHARDS[wc.experiment, wc.variant]['mesh']}.npz",
+        references=lambda wc: _references(SHARDS[wc.experiment, wc.variant]),
+    output:
+        csv=f"{WORK}/robustness/{{experiment}}/{{variant}}.csv",
+        family=f"{WORK}/robustness/{{experiment}}/{{variant}}.npz",
+    params:
+        shard=lambda wc: SHARDS[wc.experiment, wc.variant],
+    log:
+        f"{LOGS}/robustness_variant/{{experiment}}_{{variant}}.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/robustness_variant.py"
+
+
+rule robustness_table:
+    """One experiment's variants in one table (tidy CSV and Markdown) and its plot."""
+    input:
+        lambda wc: _shard_files(wc.experiment, "csv"),
+    output:
+        csv=f"{RESULTS}/robustness_{{experiment}}.csv",
+        md=f"{RESULTS}/robustness_{{experiment}}.md",
+        plot=report(f"{FIGURES}/robustness_{{experiment}}.png", caption="../report/robustness.rst",
+                    category="Robustness"),
+    log:
+        f"{LOGS}/robustness_table/{{experiment}}.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/robustness_table.py"
+
+
+rule figure5:
+    """Original and variant side by side, same colours and isolines: noise, tessellation,
+    deformation, partial model."""
+    input:
+        meshes=[f"{WORK}/meshes/{SHARDS[p['experiment'], p['variant']]['mesh']}.npz"
+                for p in ROB["figure5"]],
+        references=[kernel_file(SHARDS[p["experiment"], p["variant"]]["mesh"], p["kind"], p["scale"],
+                                SHARDS[p["experiment"], p["variant"]]["y"]) for p in ROB["figure5"]],
+        families=[f"{WORK}/robustness/{p['experiment']}/{p['variant']}.npz" for p in ROB["figure5"]],
+    output:
+        report(f"{FIGURES}/figure5.png", caption="../report/figure5.rst", category="Robustness"),
+    params:
+        panels=ROB["figure5"],
+        size=config["render"]["size"],
+    log:
+        f"{LOGS}/figure5.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/figure5.py"

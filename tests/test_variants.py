@@ -97,6 +97,19 @@ def test_midpoint_subdivision_keeps_the_surface(make, target, rounds):
         assert np.array_equal(np.unique(v.mesh.V[n:], axis=0), np.unique(mid, axis=0))
 
 
+def test_butterfly_subdivision_interpolates_off_the_edges(cow):
+    v = mv.subdivided(cow, cow.n_vertices + 1, scheme="butterfly")
+    n = cow.n_vertices
+    # one round: one new vertex per edge, four faces per face, the original vertices kept
+    assert v.mesh.n_vertices == n + len(cow.edges) and v.mesh.n_faces == 4 * cow.n_faces
+    assert np.array_equal(v.mesh.V[:n], cow.V)
+    mid = 0.5 * (cow.V[cow.edges[:, 0]] + cow.V[cow.edges[:, 1]])
+    assert not np.allclose(np.unique(v.mesh.V[n:], axis=0), np.unique(mid, axis=0))  # off the edges
+    assert abs(v.mesh.area / cow.area - 1) < 0.02
+    with pytest.raises(ValueError, match="scheme"):
+        mv.subdivided(cow, 5000, scheme="loop")
+
+
 # ---- plane cut ----------------------------------------------------------------------------------
 
 def test_plane_cut_halves_partition_the_mesh(cow):
@@ -302,4 +315,6 @@ def test_compare_identical_and_hand_computed():
     assert got["max_abs"] == 0.5
     assert abs(got["rms"] - 0.25) < 1e-15                  # sqrt(1 * 0.25 / 4)
     assert got["iou"] == 0.5                               # supports {0, 1} and {0}: 1 / 2
+    assert abs(got["rms_support"] - np.sqrt(0.125)) < 1e-15  # union {0, 1}: sqrt(0.25 / 2)
+    assert same["rms_support"] == 0
     assert abs(got["correlation"] - 0.625 / np.sqrt(0.6875 * 0.75)) < 1e-12
