@@ -19,6 +19,28 @@ solver_agreement:
   solvers: [clarabel, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS"]
 support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}
 # --- robustness (rules/robustness.smk) ---
+# kernels of mesh variants against the original's (Figure 5; C5, C6, C8); scales are t / t_max
+robustness:
+  noise: {mesh: cow, y: 231, scales: [0.01, 0.03, 0.1], sigmas: [0.05, 0.1, 0.2, 0.3, 0.5],
+          directions: [normal, isotropic], seed: 0}
+  tessellation: {mesh: bunny, y: 5867, scales: [0.005, 0.02], sizes: [20000, 14000, 10000, 6000, 3000],
+                 seed: 0}
+  deformation:
+    scales: [0.01, 0.03, 0.1]
+    poses: {mesh: human, y: 10764, poses: [1, 2, 3, 4, 5]}
+    bend: {mesh: airplane, y: 1478, angle_deg: 45}
+    controls: {mesh: cow, y: 231, seed: 0, factor: 3.0}
+  partial:
+    scales: [0.003, 0.01, 0.03, 0.1]
+    submesh: {mesh: bunny10k, y: 673, around: 0.01}
+    cuts:
+      forearm: {mesh: human, y: 10501, normal: [1, 0, 0], offset: 0.28, keep: positive}
+      bunny: {mesh: bunny10k, y: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}
+  figure5:
+    - {experiment: noise, variant: normal-0.3, kind: biharmonic, scale: 0.03}
+    - {experiment: tessellation, variant: "3000", kind: biharmonic, scale: 0.02}
+    - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.03}
+    - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01}
 # --- applications (rules/applications.smk) ---
 # --- timing (rules/timing.smk) ---
 # Table 1: one job per mesh (shape: target vertex counts; decimated below, subdivided above the

@@ -75,6 +75,99 @@ properties:
       eps: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01}
     required: [mesh, smallest, largest, steps]
   # --- robustness (rules/robustness.smk) ---
+  robustness:
+    type: object
+    description: kernels of mesh variants against the original's (rules/robustness.smk); scales t / t_max
+    properties:
+      noise:
+        type: object
+        properties:
+          mesh: {type: string}
+          y: {type: integer, minimum: 0}
+          scales: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 1}
+          sigmas: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1,
+                   description: noise standard deviation as a fraction of the mean edge length}
+          directions: {type: array, items: {enum: [normal, isotropic]}, minItems: 1}
+          seed: {type: integer}
+        required: [mesh, y, scales, sigmas, directions, seed]
+        additionalProperties: false
+      tessellation:
+        type: object
+        properties:
+          mesh: {type: string, description: "a data set, or <data set>-sub<n>: subdivided, then decimated to n"}
+          y: {type: integer, minimum: 0}
+          scales: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 1}
+          sizes: {type: array, items: {type: integer, minimum: 100}, minItems: 1,
+                  description: vertex counts of the decimations}
+          seed: {type: integer}
+        required: [mesh, y, scales, sizes, seed]
+        additionalProperties: false
+      deformation:
+        type: object
+        properties:
+          scales: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 1}
+          poses:
+            type: object
+            properties:
+              mesh: {const: human}
+              y: {type: integer, minimum: 0}
+              poses: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+            required: [mesh, y, poses]
+          bend:
+            type: object
+            properties:
+              mesh: {type: string}
+              y: {type: integer, minimum: 0}
+              angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 360}
+            required: [mesh, y, angle_deg]
+          controls:
+            type: object
+            properties:
+              mesh: {type: string}
+              y: {type: integer, minimum: 0}
+              seed: {type: integer}
+              factor: {type: number, exclusiveMinimum: 0}
+            required: [mesh, y, seed, factor]
+        required: [scales, poses, bend, controls]
+        additionalProperties: false
+      partial:
+        type: object
+        properties:
+          scales: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 1}
+          submesh:
+            type: object
+            properties:
+              mesh: {type: string}
+              y: {type: integer, minimum: 0}
+              around: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                       description: the part is the faces around the supports at this scale (2 rings)}
+            required: [mesh, y, around]
+          cuts:
+            type: object
+            additionalProperties:
+              type: object
+              properties:
+                mesh: {type: string}
+                y: {type: integer, minimum: 0}
+                normal: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+                offset: {type: number}
+                keep: {enum: [positive, negative]}
+              required: [mesh, y, normal, offset, keep]
+        required: [scales, submesh, cuts]
+        additionalProperties: false
+      figure5:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          properties:
+            experiment: {enum: [noise, tessellation, deformation, partial]}
+            variant: {type: string}
+            kind: {enum: [prebiharmonic, biharmonic]}
+            scale: {type: number, exclusiveMinimum: 0}
+          required: [experiment, variant, kind, scale]
+    required: [noise, tessellation, deformation, partial, figure5]
+    additionalProperties: false
   # --- applications (rules/applications.smk) ---
   # --- timing (rules/timing.smk) ---
   table1:
@@ -118,5 +211,5 @@ properties:
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
-required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers]
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers, robustness]
 additionalProperties: false

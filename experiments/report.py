@@ -107,6 +107,68 @@ def c15():
 
 
 # --- robustness claims (C5, C6, C8) ---
+# "exact" is the precision the kernels are certified to (KKT residual 1e-5, values to about 1e-6);
+# "near" and "robust" are an RMS difference on the union of the two supports of at most 5 % of
+# the kernels' peak value 1 (the area-weighted RMS over the whole mesh would shrink with the area
+# outside a local kernel's support and so flatter small scales)
+EXACT, NEAR = 1e-6, 0.05
+
+
+def c5():
+    partial = table("robustness_partial.csv")
+    if partial is None:
+        return None
+    inside = partial[partial.support_outside_part == 0]
+    exact = inside[inside.variant == "submesh"]
+    cut = inside[inside.variant != "submesh"]
+    crossing = partial[partial.support_outside_part > 0].sort_values("support_outside_part")
+    text = (f"vertex-sharing part around the support: max difference {exact.max_abs.max():.1e} "
+            f"over {len(exact)} kernels with the support inside; remeshed plane cuts "
+            f"({', '.join(sorted(cut.variant.unique()))}), support inside: RMS on the support at "
+            f"most {cut.rms_support.max():.3f}, max {cut.max_abs.max():.3f} ({len(cut)} kernels)")
+    if len(crossing):
+        text += (f"; support crossing the cut ({crossing.support_outside_part.min():.0%} to "
+                 f"{crossing.support_outside_part.max():.0%} of it outside): max difference "
+                 f"{crossing.max_abs.min():.2g} to {crossing.max_abs.max():.2g}")
+    if exact.empty or cut.empty:
+        return NOT, text + " (no kernel with its support inside a part)", "robustness_partial.csv"
+    if exact.max_abs.max() > EXACT:
+        return NOT, text, "robustness_partial.csv"
+    return (REPRODUCED if cut.rms_support.max() <= NEAR else DIFFERENT), text, "robustness_partial.csv"
+
+
+def c6():
+    deform = table("robustness_deformation.csv")
+    if deform is None:
+        return None
+    controls = deform[deform.variant.isin(["rigid", "scaled"])]
+    near = deform[~deform.variant.isin(["rigid", "scaled"])]
+    worst = near.groupby("variant").agg(rms=("rms_support", "max"), p95=("edge_distortion_p95", "max"))
+    text = (f"rigid motion and scaling (same t / t_max; t scales as an area, by the factor squared): "
+            f"max difference {controls.max_abs.max():.1e}; near-isometric: "
+            + ", ".join(f"{v} (edge change p95 {r.p95:.1%}) RMS on the support {r.rms:.3f}"
+                        for v, r in worst.iterrows()))
+    if controls.max_abs.max() > EXACT:
+        return NOT, text, "robustness_deformation.csv"
+    return (REPRODUCED if worst.rms.max() <= NEAR else DIFFERENT), text, "robustness_deformation.csv"
+
+
+def c8():
+    noise, tess = table("robustness_noise.csv"), table("robustness_tessellation.csv")
+    if noise is None or tess is None:
+        return None
+    by_sigma = noise.groupby("sigma").rms_support.max()
+    smallest = tess[tess.variant_n_vertices == tess.variant_n_vertices.min()]
+    text = (f"noise (sigma / mean edge {by_sigma.index.min():g} to {by_sigma.index.max():g}, "
+            f"normal and isotropic): RMS on the support {by_sigma.iloc[0]:.3f} to "
+            f"{by_sigma.iloc[-1]:.3f}, max difference up to {noise.max_abs.max():.2f}; "
+            f"decimation {tess.n_vertices.iloc[0]} -> {tess.variant_n_vertices.max()} to "
+            f"{smallest.variant_n_vertices.iloc[0]} vertices: RMS on the support up to "
+            f"{tess.rms_support.max():.3f} ({smallest.rms_support.max():.3f} at the smallest), max "
+            f"{tess.max_abs.max():.2f}")
+    worst = max(by_sigma.max(), tess.rms_support.max())
+    verdict = REPRODUCED if worst <= NEAR else (DIFFERENT if worst <= 2 * NEAR else NOT)
+    return verdict, text, "robustness_noise.csv, robustness_tessellation.csv"
 # --- application claims (C13, C14) ---
 # --- timing claims (C11, C12) ---
 
@@ -117,10 +179,10 @@ CLAIMS = [
     ("C3", "P: t_max = Area and P_t = 1 beyond", lambda: limit_claim("prebiharmonic", None)),
     ("C4", "B: t >= t_max gives G(., y)/G(y, y) (paper: max difference 4e-7)",
      lambda: limit_claim("biharmonic", 4e-7)),
-    ("C5", "partial model: kernel on a part containing its support equals the whole", None),
-    ("C6", "intrinsic: invariant to isometries", None),
+    ("C5", "partial model: kernel on a part containing its support equals the whole", c5),
+    ("C6", "intrinsic: invariant to isometries", c6),
     ("C7", "unique solution: different solvers agree", c7),
-    ("C8", "robust to noise and tessellation (50K to 5K vertices)", None),
+    ("C8", "robust to noise and tessellation (50K to 5K vertices)", c8),
     ("C9", "P_t is never noticeably negative", c9),
     ("C10", "1D: the kernel for 2t is the kernel for t stretched twice", c10),
     ("C11", "time about linear in mesh size; heat by expm slows at small t", None),
@@ -137,6 +199,10 @@ TABLES = [
     ("solver_agreement.md", "Solvers (C7, C9)"),
     ("figure2_1d.md", "1D stretching (C10)"),
     # --- robustness tables ---
+    ("robustness_partial.md", "Partial models (C5)"),
+    ("robustness_deformation.md", "Isometries and near-isometric deformations (C6)"),
+    ("robustness_noise.md", "Noise (C8)"),
+    ("robustness_tessellation.md", "Tessellation (C8)"),
     # --- application tables ---
     # --- timing tables ---
     ("datasets.md", "Data sets"),
