@@ -2,10 +2,15 @@
 
 Rustamov, "Multiscale Biharmonic Kernels", Computer Graphics Forum 30(5), SGP 2011.
 Importing msk loads only numpy and scipy; solvers and pymeshlab load when first used.
+``msk.correspondence`` is the function (the module of the same name is
+``sys.modules["msk.correspondence"]``; ``from msk.correspondence import ...`` works as usual).
 """
 
+from msk.correspondence import correspondence, descriptors, evaluate, separation
 from msk.datasets import DATASETS, load_mesh
 from msk.errors import DatasetError, KernelError, MeshError, SolverError
+from msk.geodesic import farthest_points
+from msk.interpolation import interpolate
 from msk.io import read_mesh, write_ply, write_values
 from msk.kernel import Kernel, biharmonic_kernel, kernel, kernels, prebiharmonic_kernel, tmax
 from msk.mesh import Mesh
@@ -18,8 +23,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DATASETS", "DatasetError", "Kernel", "KernelError", "Mesh", "MeshError", "Path1D",
-    "SolverError", "biharmonic_distance", "biharmonic_kernel", "cotan_laplacian", "face_areas",
-    "global_biharmonic_kernel", "heat_kernel", "kernel", "kernels", "load_mesh", "patch",
-    "prebiharmonic_kernel", "read_mesh", "render", "sphere", "tmax", "torus", "vertex_areas",
-    "write_ply", "write_values",
+    "SolverError", "biharmonic_distance", "biharmonic_kernel", "correspondence", "cotan_laplacian",
+    "descriptors", "evaluate", "face_areas", "farthest_points", "global_biharmonic_kernel",
+    "heat_kernel", "interpolate", "kernel", "kernels", "load_mesh", "patch",
+    "prebiharmonic_kernel", "read_mesh", "render", "separation", "sphere", "tmax", "torus",
+    "vertex_areas", "write_ply", "write_values",
 ]

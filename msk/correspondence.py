@@ -72,8 +72,8 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         (the largest over the landmarks), where B_t is a spike at z either way. ``H_t(x, z)``
         of the unit-area mesh by the spectral method, eigenpairs computed once per mesh: t =
         0.001 needs about 1,100 of them whatever the mesh size, 4 minutes by eigsh on 3,000
-        vertices (calling ``msk.spectral.laplace_eigenpairs(mesh, n)`` first takes the dense
-        route there, 30 to 50 s, for n <= 3000). ``G(x, z) / G(z, z)``.
+        vertices, so meshes of at most ``DENSE_EIGEN_MAX_VERTICES`` (3,000) vertices take all n
+        pairs by the dense solver instead (18 to 50 s at 3,000). ``G(x, z) / G(z, z)``.
     n_scales : int
         Scales per landmark (not used by "global-biharmonic", which has one).
     normalise : bool, optional
@@ -92,13 +92,20 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         mesh for the heat kernel.
     """
     from msk.kernel import kernels, t_min, tmax
-    from msk.spectral import global_biharmonic_kernel, heat_kernel_family
+    from msk.spectral import (
+        DENSE_EIGEN_MAX_VERTICES,
+        global_biharmonic_kernel,
+        heat_kernel_family,
+        laplace_eigenpairs,
+    )
 
     times = descriptor_times(kind, n_scales)
     landmarks = check_vertices(mesh, landmarks, "landmark").tolist()
     if kind == "global-biharmonic":
         D = np.column_stack([global_biharmonic_kernel(mesh, z).limit for z in landmarks])
     elif kind == "heat":
+        if mesh.n_vertices <= DENSE_EIGEN_MAX_VERTICES:
+            laplace_eigenpairs(mesh, mesh.n_vertices)
         D = np.column_stack([h.values for z in landmarks
                              for h in heat_kernel_family(mesh, z, times, method="spectral")])
     else:
@@ -108,9 +115,20 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
                            n_jobs=n_jobs, progress=False)
         D = np.column_stack([k.values for family in families for k in family])
     if NORMALISE[kind] if normalise is None else normalise:
-        w = np.asarray(mesh.vertex_areas)
-        D = D / np.sqrt(w @ D**2 / w.sum())
+        D = normalised_columns(mesh, D)
     return D
+
+
+def normalised_columns(mesh, D) -> np.ndarray:
+    """Each column of ``D`` (n, c) divided by its area-weighted RMS ``sqrt(w' c^2 / Area)``.
+
+    The normalisation of :func:`descriptors`, applied to descriptors stored unnormalised.
+    """
+    D = np.asarray(D, dtype=np.float64)
+    w = np.asarray(mesh.vertex_areas)
+    if D.ndim != 2 or len(D) != len(w):
+        raise KernelError(f"descriptors must be (n_vertices, c) = ({len(w)}, c), got {D.shape}")
+    return D / np.sqrt(w @ D**2 / w.sum())
 
 
 def nearest(source_descriptors, target_descriptors) -> np.ndarray:
@@ -262,12 +280,25 @@ def separation(mesh, z: int, points, *, kind: str = "biharmonic", n_scales: int 
         raise KernelError(f"separation needs at least 2 points, got {len(points)}")
     curves = descriptors(mesh, [z], kind=kind, n_scales=n_scales, normalise=False,
                          n_jobs=n_jobs)[points]
+    return curve_separation(curves, descriptor_times(kind, n_scales), close=close)
+
+
+def curve_separation(curves, times, *, close: float = 0.05) -> Separation:
+    """How distinct the descriptor curves ``curves`` (p, s) at ``times`` (s,) are.
+
+    The measure of :func:`separation`, for curves already computed (e.g. the columns of one
+    landmark of stored descriptors, read at the points).
+    """
+    curves, times = np.asarray(curves, dtype=np.float64), np.asarray(times, dtype=np.float64)
+    if curves.ndim != 2 or len(curves) < 2 or curves.shape[1] != len(times):
+        raise KernelError(f"curves must be (p >= 2, {len(times)}) for {len(times)} times, got "
+                          f"{curves.shape}")
     scale = float(np.median(np.linalg.norm(curves, axis=1)))
     d = pdist(curves) / scale
-    a, b = np.triu_indices(len(points), k=1)
+    a, b = np.triu_indices(len(curves), k=1)
     i = int(np.argmin(d))
-    return Separation(curves, descriptor_times(kind, n_scales), float(d[i]),
-                      (int(a[i]), int(b[i])), int(np.sum(d < close)), len(d))
+    return Separation(curves, times, float(d[i]), (int(a[i]), int(b[i])),
+                      int(np.sum(d < close)), len(d))
 
 
 def _check_descriptor(kind: str) -> None:

@@ -8,10 +8,12 @@ import msk
 from msk import variants
 from msk.correspondence import (
     correspondence,
+    curve_separation,
     descriptor_times,
     descriptors,
     evaluate,
     nearest,
+    normalised_columns,
     separation,
 )
 from msk.geodesic import farthest_points, pair_distances
@@ -190,3 +192,51 @@ def test_separation_biharmonic_beats_heat(cow, landmarks):
     i, j = b.closest
     assert np.linalg.norm(b.curves[i] - b.curves[j]) == pytest.approx(
         b.score * np.median(np.linalg.norm(b.curves, axis=1)))
+
+
+def test_curve_separation_by_hand():
+    """Curves (0, 0), (3, 4), (6, 8): norms 0, 5, 10 (median 5), pair distances 5, 10, 5, so the
+    closest pair is at 5 / 5 = 1 (the first such pair, (0, 1)) and 2 pairs are below 1.5."""
+    sep = curve_separation([[0, 0], [3, 4], [6, 8]], [0.1, 0.2], close=1.5)
+    assert sep.score == pytest.approx(1.0)
+    assert sep.closest == (0, 1)
+    assert (sep.n_close, sep.n_pairs) == (2, 3)
+    with pytest.raises(msk.KernelError, match="curves must be"):
+        curve_separation([[0, 0, 1]], [0.1, 0.2, 0.3])
+
+
+def test_normalised_columns_have_unit_area_rms():
+    """A constant column c becomes 1 (its area-weighted RMS is |c|); any column gets RMS 1."""
+    mesh = msk.sphere(1)
+    w = mesh.vertex_areas
+    D = np.column_stack([np.full(mesh.n_vertices, -3.0), mesh.V[:, 0] + 2])
+    N = normalised_columns(mesh, D)
+    np.testing.assert_allclose(N[:, 0], -1.0, rtol=1e-12)
+    np.testing.assert_allclose(w @ N**2 / w.sum(), 1.0, rtol=1e-12)
+    with pytest.raises(msk.KernelError, match="n_vertices"):
+        normalised_columns(mesh, D[:-1])
+
+
+def test_heat_descriptors_match_the_matrix_exponential():
+    """Heat descriptors (spectral sum, eigenpairs by the dense route) against a second method,
+    expm_multiply of the unit-area operator. The sum drops the terms with exp(-t lambda) < 1e-6,
+    so the two agree to a few 1e-6 of the column's maximum (measured: 1.2e-6 absolute, 4e-6
+    relative to the max)."""
+    from msk.spectral import heat_kernel
+
+    mesh = msk.sphere(2)
+    D = descriptors(mesh, [5, 77], kind="heat", n_scales=3)
+    for i, z in enumerate([5, 77]):
+        for j, t in enumerate(descriptor_times("heat", 3)):
+            np.testing.assert_allclose(D[:, 3 * i + j], heat_kernel(mesh, z, t).values,
+                                       rtol=0, atol=2e-5 * D[:, 3 * i + j].max())
+
+
+def test_package_exports_the_applications():
+    import subprocess
+    import sys
+
+    code = ("import sys, msk; print(callable(msk.correspondence), callable(msk.interpolate), "
+            "'potpourri3d' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True", "False"]
