@@ -43,6 +43,7 @@ rule all:
         f"{RESULTS}/report.md",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
+        [f"{RESULTS}/verdict_check.txt"] if config.get("verdicts_baseline") else [],
 
 
 rule report:
@@ -78,3 +79,18 @@ rule provenance:
         "envs/msk.yaml"
     script:
         "experiments/provenance.py"
+
+
+rule check_verdicts:
+    """CI: fail if any claim's verdict is worse than in the baseline report (config verdicts_baseline)."""
+    input:
+        current=f"{RESULTS}/claims.csv",
+        baseline=config.get("verdicts_baseline") or [],
+    output:
+        f"{RESULTS}/verdict_check.txt",
+    log:
+        f"{LOGS}/check_verdicts.log",
+    conda:
+        "envs/msk.yaml"
+    script:
+        "experiments/check_verdicts.py"

@@ -108,3 +108,29 @@ def provenance(config: dict) -> dict:
 def write_json(path, data) -> None:
     with atomic_path(path) as tmp:
         Path(tmp).write_text(json.dumps(data, indent=2, default=str) + "\n")
+
+
+VERDICTS = ("reproduced", "reproduced with a difference", "not reproduced", "not measured")
+
+
+def verdict_regressions(baseline, current) -> list[str]:
+    """The claims whose verdict in ``current`` is worse than in ``baseline``.
+
+    Parameters
+    ----------
+    baseline, current : DataFrame with columns ``id`` and ``verdict`` (a report's claims.csv);
+        verdicts rank as in :data:`VERDICTS`, best first
+
+    Returns
+    -------
+    list of str, one line per regressed claim (empty if none); a claim missing from ``current``
+    counts as "not measured"
+    """
+    rank = {v: i for i, v in enumerate(VERDICTS)}
+    unknown = (set(baseline["verdict"]) | set(current["verdict"])) - rank.keys()
+    if unknown:
+        raise ValueError(f"unknown verdicts {sorted(unknown)}; expected one of {VERDICTS}")
+    now = dict(zip(current["id"], current["verdict"], strict=True))
+    return [f"{cid}: {was!r} in the baseline, {now.get(cid, 'not measured')!r} now"
+            for cid, was in zip(baseline["id"], baseline["verdict"], strict=True)
+            if rank[now.get(cid, "not measured")] > rank[was]]
