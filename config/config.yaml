@@ -42,6 +42,22 @@ robustness:
     - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.03}
     - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01}
 # --- applications (rules/applications.smk) ---
+applications:
+  seed: 0
+  interpolation:
+    sphere: 3                       # 642 vertices; the data is z
+    anchors: [10, 40, 160]
+    fixed_scale: 0.4
+    figure: {mesh: cow, values: [1.0, -1.0, 1.0, -1.0, 0.5], sphere_anchors: 40}
+  correspondence:
+    human_edge: 0.0195              # isotropic remesh of the 13K human to about 3,000 vertices
+    poses: [1, 2, 3, 4, 5]
+    second: {mesh: cow, angle_deg: 20}
+    landmarks: [2, 3, 5]
+    n_scales: 20
+    sample: 500
+  separation: {shape: cow, points: 12, close: 0.05}
+  figure9_pose: 1
 # --- timing (rules/timing.smk) ---
 # Table 1: one job per mesh (shape: target vertex counts; decimated below, subdivided above the
 # shape's own size). Kernels at scales t/t_max, heat at t on unit area; calls over cap_seconds are

@@ -44,6 +44,22 @@ robustness:
     - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.03}
     - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01}
 # --- applications (rules/applications.smk) ---
+applications:
+  seed: 0
+  interpolation:
+    sphere: 3                       # 642 vertices; the data is z
+    anchors: [10, 40, 160]
+    fixed_scale: 0.4
+    figure: {mesh: cow, values: [1.0, -1.0, 1.0, -1.0, 0.5], sphere_anchors: 40}
+  correspondence:
+    human_edge: null                # the full 13,380-vertex human and its poses
+    poses: [1, 2, 3, 4, 5]
+    second: {mesh: cow, angle_deg: 20}
+    landmarks: [2, 3, 5]
+    n_scales: 20
+    sample: 500
+  separation: {shape: cow, points: 12, close: 0.05}
+  figure9_pose: 1
 # --- timing (rules/timing.smk) ---
 # Table 1 at the paper's sizes (2K ... 53K; the second shape at the two largest), every scale
 table1:

@@ -169,6 +169,55 @@ properties:
     required: [noise, tessellation, deformation, partial, figure5]
     additionalProperties: false
   # --- applications (rules/applications.smk) ---
+  applications:
+    type: object
+    description: Section 7, RBF interpolation (C13, Figure 7) and correspondence (C14, Figures 8, 9)
+    properties:
+      seed: {type: integer, minimum: 0, description: seed of every farthest point sampling}
+      interpolation:
+        type: object
+        properties:
+          sphere: {type: integer, minimum: 1, maximum: 6, description: msk.sphere subdivisions}
+          anchors: {type: array, items: {type: integer, minimum: 1}, minItems: 2}
+          fixed_scale: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          figure:
+            type: object
+            properties:
+              mesh: {type: string}
+              values: {type: array, items: {type: number}, minItems: 2}
+              sphere_anchors: {type: integer, minimum: 1}
+            required: [mesh, values, sphere_anchors]
+        required: [sphere, anchors, fixed_scale, figure]
+      correspondence:
+        type: object
+        properties:
+          human_edge:
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            description: remesh the human to this edge length (units of sqrt(area)); null keeps it
+          poses:
+            type: array
+            items: {type: integer, minimum: 1, maximum: 5}
+            description: human poses paired with the rest pose; [] leaves the human out
+          second:
+            type: object
+            properties:
+              mesh: {type: string}
+              angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
+            required: [mesh, angle_deg]
+          landmarks: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+          n_scales: {type: integer, minimum: 2}
+          sample: {type: integer, minimum: 10, description: vertices evaluated per map}
+        required: [human_edge, poses, second, landmarks, n_scales, sample]
+      separation:
+        type: object
+        properties:
+          shape: {type: string}
+          points: {type: integer, minimum: 2}
+          close: {type: number, exclusiveMinimum: 0}
+        required: [shape, points, close]
+      figure9_pose: {type: integer, minimum: 1, maximum: 5}
+    required: [seed, interpolation, correspondence, separation, figure9_pose]
   # --- timing (rules/timing.smk) ---
   table1:
     type: object
@@ -211,5 +260,5 @@ properties:
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
-required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers, robustness]
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers, robustness, applications]
 additionalProperties: false

@@ -33,6 +33,22 @@ robustness:
     - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.02}
     - {experiment: partial, variant: patch, kind: biharmonic, scale: 0.01}
 # --- applications (rules/applications.smk) ---
+applications:
+  seed: 0
+  interpolation:
+    sphere: 2
+    anchors: [8, 32]
+    fixed_scale: 0.4
+    figure: {mesh: bone, values: [1.0, -1.0, 1.0], sphere_anchors: 32}
+  correspondence:
+    human_edge: 0.0195
+    poses: []                       # the human (3,000 vertices at least) is too slow here
+    second: {mesh: bone, angle_deg: 20}
+    landmarks: [2, 3]
+    n_scales: 6
+    sample: 100
+  separation: {shape: bone, points: 8, close: 0.05}
+  figure9_pose: 1
 # --- timing (rules/timing.smk) ---
 table1:
   series: [{shape: bunny, sizes: [400, 800, 1600]}, {shape: cow, sizes: [800, 1600]}]

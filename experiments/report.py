@@ -170,6 +170,64 @@ def c8():
     verdict = REPRODUCED if worst <= NEAR else (DIFFERENT if worst <= 2 * NEAR else NOT)
     return verdict, text, "robustness_noise.csv, robustness_tessellation.csv"
 # --- application claims (C13, C14) ---
+def c13():
+    interp = table("interpolation.csv")
+    if interp is None:
+        return None
+    residual = interp.anchor_residual.max()
+    m_low, m_high = interp.anchors.min(), interp.anchors.max()
+
+    def rms(method, m):
+        return interp[(interp.method == method) & (interp.anchors == m)].rms_error.iloc[0]
+
+    methods = list(dict.fromkeys(interp.method))
+    paper = methods[0]                                  # "P_t, t = Area/m", first by construction
+    cond = interp[interp.method == paper].condition
+    text = (f"anchors reproduced to {residual:.1e} by every kernel; at t = Area/m cond(M) = "
+            f"{cond.min():.2g} to {cond.max():.2g}; rms error against z on a sphere for m = "
+            f"{m_low} -> {m_high}: " + ", ".join(f"{k} {rms(k, m_low):.3g} -> {rms(k, m_high):.3g}"
+                                                 for k in methods))
+    # a residual of a well-conditioned m x m solve is round-off: 1e-8 leaves a wide margin
+    if residual > 1e-8:
+        return NOT, text, "interpolation.csv"
+    # the paper only claims the anchors are attained; an interpolant of a smooth function should
+    # also improve as anchors are added: ask the paper's t = Area/m to halve its error from the
+    # fewest to the most anchors (at a fixed scale it falls tenfold per fourfold m here)
+    converges = rms(paper, m_high) <= 0.5 * rms(paper, m_low)
+    return (REPRODUCED if converges else DIFFERENT), text + (
+        "" if converges else "; at t = Area/m the error does not decrease with m (M is near the "
+        "identity: stationary interpolation)"), "interpolation.csv"
+
+
+def c14():
+    sep, corr = table("separation.csv"), table("correspondence_summary.csv")
+    if sep is None or corr is None:
+        return None
+    b, h = (sep[sep.descriptor == k].iloc[0] for k in ("biharmonic", "heat"))
+    distinguishes = (b.min_relative_distance > h.min_relative_distance
+                     and b.close_pairs <= h.close_pairs)
+    k = corr.landmarks.min()
+    two = corr[corr.landmarks == k]
+    worst = two.groupby("descriptor").agg(mean_error=("mean_error", "max"),
+                                          within=("within_0_25", "min"))
+    means = two.groupby("descriptor").mean_error.mean()
+    # "dense map" (the paper: every point placed in the correct relative location), stated as a
+    # Princeton-protocol threshold in every group of pairs: mean error <= 0.05 sqrt(area) (a few
+    # edge lengths on a 3K-vertex human) and >= 95 % of the vertices within 0.25 (no limb swaps)
+    dense = worst.mean_error["biharmonic"] <= 0.05 and worst.within["biharmonic"] >= 0.95
+    text = (f"separation of {int(b.points)} points from z on {b.mesh}: closest pair at "
+            f"{b.min_relative_distance:.3g} (B) vs {h.min_relative_distance:.3g} (heat) of the "
+            f"median curve norm, {int(b.close_pairs)} vs {int(h.close_pairs)} of {int(b.pairs)} "
+            f"pairs within {b.close_threshold:g}; {k} landmarks, mean geodesic error / sqrt(area) "
+            f"over {', '.join(dict.fromkeys(two.group))}: "
+            + ", ".join(f"{d} {means[d]:.3f}" for d in means.sort_values().index)
+            + f"; B: worst group {worst.mean_error['biharmonic']:.3f}, "
+            f"{worst.within['biharmonic']:.0%} within 0.25")
+    verdict = REPRODUCED if distinguishes and dense else (DIFFERENT if distinguishes or dense
+                                                          else NOT)
+    return verdict, text, "correspondence_summary.csv"
+
+
 # --- timing claims (C11, C12) ---
 
 
@@ -187,9 +245,9 @@ CLAIMS = [
     ("C10", "1D: the kernel for 2t is the kernel for t stretched twice", c10),
     ("C11", "time about linear in mesh size; heat by expm slows at small t", None),
     ("C12", "P forgets y at large t like heat; B keeps isocontours centred on y", None),
-    ("C13", "RBF interpolation with P_t at t = Area/m reproduces the anchors", None),
+    ("C13", "RBF interpolation with P_t at t = Area/m reproduces the anchors", c13),
     ("C14", "B descriptors distinguish points better than heat; two landmarks give a dense map",
-     None),
+     c14),
     ("C15", "B_t integrates to zero; P_t is 1 at y and nonnegative", c15),
 ]
 
@@ -204,6 +262,10 @@ TABLES = [
     ("robustness_noise.md", "Noise (C8)"),
     ("robustness_tessellation.md", "Tessellation (C8)"),
     # --- application tables ---
+    ("interpolation.md", "RBF interpolation (C13)"),
+    ("correspondence_summary.md", "Correspondence by descriptors (C14)"),
+    ("separation.md", "Separation of points by descriptor curves (C14)"),
+    ("correspondence_meshes.md", "Correspondence pairs"),
     # --- timing tables ---
     ("datasets.md", "Data sets"),
 ]

@@ -1,1 +1,162 @@
-# (placeholder: rules of this area land here)
+# Applications (Section 7): RBF interpolation (Figure 7, C13); correspondence by multiscale
+# descriptors, separation of points (Figures 8, 9, C14).
+
+APP = config["applications"]
+APP_CORR = APP["correspondence"]
+APP_DIR = f"{WORK}/applications"
+APP_KINDS = ["biharmonic", "heat", "global-biharmonic"]
+APP_SECOND = APP_CORR["second"]["mesh"]
+# (group, source, target): the true map is the vertex identity
+APP_PAIRS = [("human poses", "human", f"human-pose-{k}") for k in APP_CORR["poses"]] + [
+    (f"{APP_SECOND} bent", APP_SECOND, f"{APP_SECOND}-bent")]
+APP_SOURCE = {s: s for _, s, _ in APP_PAIRS} | {t: s for _, s, t in APP_PAIRS}
+APP_SHAPES = list(APP_SOURCE)
+APP_KEYS = [(shape, kind) for shape in APP_SHAPES for kind in APP_KINDS]
+
+
+def app_mesh(shape):
+    return f"{APP_DIR}/meshes/{shape}.npz"
+
+
+def app_descriptors(shape, kind):
+    return f"{APP_DIR}/descriptors/{shape}_{kind}.npz"
+
+
+PRODUCTS += [
+    f"{RESULTS}/interpolation.csv",
+    f"{FIGURES}/figure7.png",
+    f"{RESULTS}/correspondence.csv",
+    f"{RESULTS}/correspondence_summary.csv",
+    f"{FIGURES}/correspondence_curves.png",
+    f"{RESULTS}/separation.csv",
+    f"{FIGURES}/figure8.png",
+    f"{FIGURES}/figure9.png",
+]
+
+
+rule interpolation:
+    """C13: anchors reproduced, error against z on a sphere as m grows, conditioning; Figure 7."""
+    output:
+        csv=f"{RESULTS}/interpolation.csv",
+        md=f"{RESULTS}/interpolation.md",
+        figure=report(f"{FIGURES}/figure7.png", caption="../report/figure7.rst",
+                      category="Applications"),
+    params:
+        cfg=APP["interpolation"],
+        seed=APP["seed"],
+        size=config["render"]["size"],
+    threads: 2
+    log:
+        f"{LOGS}/interpolation.log",
+    script:
+        "../experiments/interpolation.py"
+
+
+rule app_meshes:
+    """The correspondence pairs (human rest/poses, a shape and its bent copy) and landmarks."""
+    output:
+        meshes=[app_mesh(s) for s in APP_SHAPES],
+        landmarks=f"{APP_DIR}/landmarks.json",
+        csv=f"{RESULTS}/correspondence_meshes.csv",
+        md=f"{RESULTS}/correspondence_meshes.md",
+    params:
+        cfg=APP_CORR | {"seed": APP["seed"]},
+        names=APP_SHAPES,
+        pairs=[(s, t) for _, s, t in APP_PAIRS],
+    log:
+        f"{LOGS}/app_meshes.log",
+    script:
+        "../experiments/app_meshes.py"
+
+
+rule app_descriptors:
+    """One shape's descriptors of one kind at its pair's landmarks (one job per shard)."""
+    input:
+        mesh=lambda w: app_mesh(w.shape),
+        landmarks=f"{APP_DIR}/landmarks.json",
+    output:
+        f"{APP_DIR}/descriptors/{{shape}}_{{descriptor}}.npz",
+    wildcard_constraints:
+        shape="|".join(APP_SHAPES),
+        descriptor="|".join(APP_KINDS),
+    params:
+        source=lambda w: APP_SOURCE[w.shape],
+        n_scales=APP_CORR["n_scales"],
+        solver=config["solver"],
+    threads: 1
+    log:
+        f"{LOGS}/app_descriptors/{{shape}}_{{descriptor}}.log",
+    script:
+        "../experiments/app_descriptors.py"
+
+
+rule app_correspondence:
+    """C14: maps on every pair with 2, 3, 5 landmarks; Princeton-protocol geodesic errors."""
+    input:
+        meshes=[app_mesh(s) for s in APP_SHAPES],
+        descriptors=[app_descriptors(s, k) for s, k in APP_KEYS],
+    output:
+        csv=f"{RESULTS}/correspondence.csv",
+        curves=f"{RESULTS}/correspondence_curves.csv",
+        summary=f"{RESULTS}/correspondence_summary.csv",
+        md=f"{RESULTS}/correspondence_summary.md",
+        figure=report(f"{FIGURES}/correspondence_curves.png",
+                      caption="../report/correspondence_curves.rst", category="Applications"),
+    params:
+        names=APP_SHAPES,
+        descriptor_keys=APP_KEYS,
+        pairs=APP_PAIRS,
+        kinds=APP_KINDS,
+        landmarks=APP_CORR["landmarks"],
+        sample=APP_CORR["sample"],
+        seed=APP["seed"],
+    log:
+        f"{LOGS}/app_correspondence.log",
+    script:
+        "../experiments/app_correspondence.py"
+
+
+rule figure8:
+    """C14: separation of points by the curves of one landmark, B against heat (and G)."""
+    input:
+        mesh=app_mesh(APP["separation"]["shape"]),
+        landmarks=f"{APP_DIR}/landmarks.json",
+        descriptors=[app_descriptors(APP["separation"]["shape"], k) for k in APP_KINDS],
+    output:
+        csv=f"{RESULTS}/separation.csv",
+        md=f"{RESULTS}/separation.md",
+        figure=report(f"{FIGURES}/figure8.png", caption="../report/figure8.rst",
+                      category="Applications"),
+    params:
+        shape=APP["separation"]["shape"],
+        kinds=APP_KINDS,
+        points=APP["separation"]["points"],
+        close=APP["separation"]["close"],
+        seed=APP["seed"],
+        size=config["render"]["size"],
+    log:
+        f"{LOGS}/figure8.log",
+    script:
+        "../experiments/figure8.py"
+
+
+rule figure9:
+    """Dense maps from two landmarks, drawn through a smooth function (Figure 9)."""
+    input:
+        meshes=[app_mesh(s) for s in APP_SHAPES],
+        landmarks=f"{APP_DIR}/landmarks.json",
+        descriptors=[app_descriptors(s, k) for s, k in APP_KEYS],
+    output:
+        report(f"{FIGURES}/figure9.png", caption="../report/figure9.rst", category="Applications"),
+    params:
+        names=APP_SHAPES,
+        descriptor_keys=APP_KEYS,
+        pairs=[(s, t) for _, s, t in APP_PAIRS if t in (f"human-pose-{APP['figure9_pose']}",
+                                                     f"{APP_SECOND}-bent")],
+        kinds=APP_KINDS,
+        landmarks=min(APP_CORR["landmarks"]),
+        size=config["render"]["size"],
+    log:
+        f"{LOGS}/figure9.log",
+    script:
+        "../experiments/figure9.py"
