@@ -23,7 +23,7 @@ support_growth: {mesh: cow, smallest: 0.005, largest: 0.5, steps: 30, eps: 0.01}
 robustness:
   noise: {mesh: cow, y: 231, scales: [0.01, 0.03, 0.1], sigmas: [0.05, 0.1, 0.2, 0.3, 0.5],
           directions: [normal, isotropic], seed: 0}
-  tessellation: {mesh: bunny, y: 5867, scales: [0.005, 0.02], sizes: [20000, 14000, 10000, 6000, 3000],
+  tessellation: {mesh: bunny, y: 5867, scales: [0.005, 0.01], sizes: [20000, 14000, 10000, 6000, 3000],
                  seed: 0}
   deformation:
     scales: [0.01, 0.03, 0.1]
@@ -38,7 +38,7 @@ robustness:
       bunny: {mesh: bunny10k, y: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}
   figure5:
     - {experiment: noise, variant: normal-0.3, kind: biharmonic, scale: 0.03}
-    - {experiment: tessellation, variant: "3000", kind: biharmonic, scale: 0.02}
+    - {experiment: tessellation, variant: "3000", kind: biharmonic, scale: 0.01}
     - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.03}
     - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01}
 # --- applications (rules/applications.smk) ---

@@ -158,17 +158,24 @@ def c8():
     if noise is None or tess is None:
         return None
     by_sigma = noise.groupby("sigma").rms_support.max()
-    smallest = tess[tess.variant_n_vertices == tess.variant_n_vertices.min()]
-    text = (f"noise (sigma / mean edge {by_sigma.index.min():g} to {by_sigma.index.max():g}, "
-            f"normal and isotropic): RMS on the support {by_sigma.iloc[0]:.3f} to "
-            f"{by_sigma.iloc[-1]:.3f}, max difference up to {noise.max_abs.max():.2f}; "
-            f"decimation {tess.n_vertices.iloc[0]} -> {tess.variant_n_vertices.max()} to "
-            f"{smallest.variant_n_vertices.iloc[0]} vertices: RMS on the support up to "
-            f"{tess.rms_support.max():.3f} ({smallest.rms_support.max():.3f} at the smallest), max "
+    by_size = tess.groupby("variant_n_vertices").rms_support.max()
+    calm = by_sigma[by_sigma <= NEAR].index
+    fine = by_size[by_size <= NEAR].index
+    text = (f"noise (sigma / mean edge length {by_sigma.index.min():g} to {by_sigma.index.max():g}, "
+            f"normal and isotropic, {noise.mesh.iloc[0]}): worst RMS on the support "
+            + ", ".join(f"{v:.3f}" for v in by_sigma)
+            + f" (below {NEAR:g} up to sigma {calm.max() if len(calm) else 0:g}), max difference up "
+            f"to {noise.max_abs.max():.2f}; decimation of {tess.mesh.iloc[0]} "
+            f"({tess.n_vertices.iloc[0]} vertices) to " + ", ".join(str(n) for n in by_size.index[::-1])
+            + ": worst RMS on the support " + ", ".join(f"{v:.3f}" for v in by_size.iloc[::-1])
+            + f" (below {NEAR:g} down to {fine.min() if len(fine) else '-'} vertices), max "
             f"{tess.max_abs.max():.2f}")
-    worst = max(by_sigma.max(), tess.rms_support.max())
+    # robust: within NEAR everywhere; within twice that, reproduced with a difference
+    worst = max(by_sigma.max(), by_size.max())
     verdict = REPRODUCED if worst <= NEAR else (DIFFERENT if worst <= 2 * NEAR else NOT)
     return verdict, text, "robustness_noise.csv, robustness_tessellation.csv"
+
+
 # --- application claims (C13, C14) ---
 def c13():
     interp = table("interpolation.csv")

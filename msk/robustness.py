@@ -27,7 +27,8 @@ def variant_family(original: Mesh, references, variant: Variant, y: int, *, same
     variant : Variant
         Made from ``original``.
     y : int
-        Centre on ``original``; on the variant, :func:`msk.variants.match_vertex` of it.
+        Centre on ``original``; on the variant, :func:`msk.variants.match_vertex` of it, through
+        the vertex map when ``by`` is "vertex map", else the variant's vertex nearest to it.
     same : "scale" or "t"
         The variant's kernel has the reference's ``t / t_max`` (the variant's own t_max), or its
         absolute budget ``t`` (units of area; a part of the mesh has a smaller t_max).
@@ -45,7 +46,9 @@ def variant_family(original: Mesh, references, variant: Variant, y: int, *, same
     """
     if same not in SAME:
         raise ValueError(f"same must be one of {SAME}, got {same!r}")
-    y_variant = match_vertex(y, original, variant.mesh, variant.vertex_map)
+    # by closest point: the nearest vertex (a decimation's surviving vertex may have moved)
+    y_variant = match_vertex(y, original, variant.mesh,
+                             variant.vertex_map if by == "vertex map" else None)
     found: dict[int, Kernel] = {}
     for kind in KINDS:
         mine = [i for i, (_, meta) in enumerate(references) if meta["kind"] == kind]
