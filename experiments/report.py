@@ -238,6 +238,91 @@ def c14():
 # --- timing claims (C11, C12) ---
 
 
+def _table1_cells(timings: pd.DataFrame) -> pd.DataFrame:
+    """Median seconds per (shape, mesh, family, method, scale), and whether a call of the cell was
+    over the cap (or skipped after one): then the cap is a lower bound of the cell."""
+    timed = timings[timings.method != "tmax"]
+    keys = ["shape", "vertices", "family", "method", "scale"]
+    cells = timed.groupby(keys).agg(seconds=("seconds", "median"), cap=("cap_seconds", "first"),
+                                    capped=("status", lambda s: s.isin(["over cap", "skipped"]).any()))
+    cells["seconds"] = cells.seconds.where(~cells.capped, cells.cap)
+    return cells.reset_index()
+
+
+def c11():
+    timings, slopes = table("table1.csv"), table("table1_slopes.csv")
+    if timings is None or slopes is None:
+        return None
+    cells = _table1_cells(timings)
+    first = timings["shape"].iloc[0]
+    mine = cells[cells["shape"] == first]
+    at_max = slopes[slopes.scale == "max"].set_index(["family", "method"])
+    whole = [at_max.slope.get((f, "clarabel"), float("nan")) for f in ("B", "P")]
+    auto = [at_max.slope.get((f, "auto"), float("nan")) for f in ("B", "P")]
+    pool = slopes[slopes.scale == "pooled"].set_index("method")
+    # "about linear": the slope of the whole-mesh QP (the paper's method), pooled over B, P and
+    # every scale (steadier than one series on a shared machine). The paper's own table gives
+    # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2)
+    linear = pool.slope["whole-mesh QP"] <= 1.5
+    largest = mine.vertices.max()
+    heat = mine[(mine.vertices == largest) & (mine.family == "heat")].set_index(["method", "scale"])
+    ts = sorted(heat.index.get_level_values("scale").unique())
+
+    def ratio(method, slow, fast):
+        bound = ">= " if heat.capped[(method, slow)] else ""
+        return heat.seconds[(method, slow)] / heat.seconds[(method, fast)], bound
+
+    expm, expm_bound = ratio("expm", ts[-1], ts[0])
+    spectral, spectral_bound = ratio("spectral", ts[0], ts[-1])
+    # the direction is the point: the effect is 10-100x at quiet (the paper's table too), while
+    # two calls on this shared machine can differ by 50 %; so 1.5x counts as slower (capped calls
+    # count as the cap, a lower bound)
+    heat_as_paper = expm >= 1.5 and spectral >= 1.5
+    text = (f"slope of log max-over-t time against log |V| ({first}, {int(mine.vertices.min())} to "
+            f"{int(largest)} vertices): whole-mesh QP (Clarabel) B {whole[0]:.2f}, P {whole[1]:.2f}; "
+            f"msk auto B {auto[0]:.2f}, P {auto[1]:.2f}. Pooled over B, P and t: whole-mesh QP "
+            f"{pool.slope['whole-mesh QP']:.2f}, auto {pool.slope['auto']:.2f}, paper "
+            f"{pool.paper_slope['whole-mesh QP']:.2f}. "
+            f"Heat at {int(largest)} vertices: expm {expm_bound}{expm:.3g}x slower at t = {ts[-1]:g} "
+            f"than at t = {ts[0]:g}, spectral sum {spectral_bound}{spectral:.3g}x slower at t = "
+            f"{ts[0]:g} than at {ts[-1]:g}. "
+            + ("As in the paper's table: expm slows at LARGE t, the spectral sum at small t"
+               if heat_as_paper else "The paper's heat pattern (expm slow at large t, spectral at "
+               "small t) is not seen"))
+    if not linear:
+        return NOT, text, "table1.md"
+    return (REPRODUCED if heat_as_paper else DIFFERENT), text, "table1.md"
+
+
+def c12():
+    centring = table("figure6.csv")
+    if centring is None:
+        return None
+    inner = centring.level.max()       # the innermost isoline: the one that circles y, if any
+    per = centring[centring.level == inner].groupby(["heat_t", "kernel"]).agg(
+        max_drift=("max_drift", "first"), centroid_drift=("centroid_drift", "first"),
+        circularity=("circularity", "first"), area=("support_area_fraction", "first"))
+    small, big = per.index.get_level_values("heat_t").min(), per.index.get_level_values("heat_t").max()
+    at = per.loc[big]
+    # lengths are relative to the radius r of a disc of the support's area. "Forgets y": the
+    # largest value moves at least 0.2 r away from y (P and heat); "keeps y": B's maximum within
+    # 0.1 r of y, and the spread of the distance to y along its innermost isoline at most half of
+    # P's and the heat kernel's (a factor 2 is far above the sampling noise of the measure)
+    forgets = at.max_drift["P"] >= 0.2 and at.max_drift["heat"] >= 0.2
+    keeps = (at.max_drift["B"] <= 0.1
+             and at.circularity["B"] <= 0.5 * min(at.circularity["P"], at.circularity["heat"]))
+    text = (f"at heat t = {big:g} (support {at.area['heat']:.0%} of the area; P, B matched): drift of the "
+            f"maximum from y, in support radii: heat {at.max_drift['heat']:.2f}, P {at.max_drift['P']:.2f}, "
+            f"B {at.max_drift['B']:.2f}; of the half-maximum centroid: heat {at.centroid_drift['heat']:.2f}, "
+            f"P {at.centroid_drift['P']:.2f}, B {at.centroid_drift['B']:.2f}; spread (std/mean) of the "
+            f"distance to y along the isoline at {inner:g} max: heat {at.circularity['heat']:.3f}, "
+            f"P {at.circularity['P']:.3f}, B {at.circularity['B']:.3f}. At t = {small:g} the maxima drift "
+            "by " + ", ".join(f"{k} {per.loc[small].max_drift[k]:.2f}" for k in ("heat", "P", "B")))
+    if forgets and keeps:
+        return REPRODUCED, text, "figure6.md"
+    return (DIFFERENT if keeps or forgets else NOT), text, "figure6.md"
+
+
 CLAIMS = [
     ("C1", "local support: kernels vanish away from y for t < t_max", c1),
     ("C2", "gradual support: grows with t, through two-rings (P)", c2),
@@ -250,8 +335,8 @@ CLAIMS = [
     ("C8", "robust to noise and tessellation (50K to 5K vertices)", c8),
     ("C9", "P_t is never noticeably negative", c9),
     ("C10", "1D: the kernel for 2t is the kernel for t stretched twice", c10),
-    ("C11", "time about linear in mesh size; heat by expm slows at small t", None),
-    ("C12", "P forgets y at large t like heat; B keeps isocontours centred on y", None),
+    ("C11", "time about linear in mesh size; heat by expm slows at small t", c11),
+    ("C12", "P forgets y at large t like heat; B keeps isocontours centred on y", c12),
     ("C13", "RBF interpolation with P_t at t = Area/m reproduces the anchors", c13),
     ("C14", "B descriptors distinguish points better than heat; two landmarks give a dense map",
      c14),
@@ -274,6 +359,10 @@ TABLES = [
     ("separation.md", "Separation of points by descriptor curves (C14)"),
     ("correspondence_meshes.md", "Correspondence pairs"),
     # --- timing tables ---
+    ("table1.md", "Table 1: timings (C11)"),
+    ("table1_slopes.md", "Table 1: log-log slopes (C11)"),
+    ("figure6.md", "Figure 6: heat, P and B of matched support (C12)"),
+    ("bench_solvers.md", "Solver benchmark, 28K bunny (issue 4)"),
     ("datasets.md", "Data sets"),
 ]
 
