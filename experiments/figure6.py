@@ -4,7 +4,7 @@ On the model scaled to unit area, the heat kernel H_t(., y) at each t of the con
 spectral sum, truncated below 1e-6, one set of eigenpairs for all t). Its support is where
 H >= ``heat_threshold`` times its maximum (the heat kernel is nowhere exactly zero). For P_t and
 B_t, the scale t / t_max whose support area (where |K| > the solvers' support tolerance) matches
-the heat support's is found by bisection on log(scale) (:func:`msk.centring.matched_kernel`).
+the heat support's is found by a bracketed search on log(scale) (:func:`msk.centring.matched_kernel`).
 
 Measured for each kernel by :func:`msk.centring.centring`, lengths relative to the radius of a
 disc of the (matched) support area: the drift from y of its maximum and of its half-maximum
@@ -51,8 +51,7 @@ for h in heat:
                                               cfg["points_per_isoline"])]
         images.append(render(mesh, values, view=entry.view, up=entry.up, size=(size, size),
                              markers=[y]))
-        titles.append(f"heat, t = 1/{round(1 / h.t)}" if k is None else
-                      f"{label}_t, t = {k.scale:.3g} t_max")
+        titles.append(f"heat t=1/{round(1 / h.t)}" if k is None else f"{label} t={k.scale:.2g} t_max")
 table = pd.DataFrame(rows)
 write_table(table, snakemake.output.csv)  # noqa: F821
 summary = (table.groupby(["heat_t", "kernel"], sort=False)

@@ -3,7 +3,8 @@
 Writes ``table1.csv`` (tidy: one row per timed call), ``table1.md`` (the paper's layout: one row
 per mesh, for each t the median seconds of each method and the paper's figure beside them),
 ``table1_slopes.csv`` / ``.md`` (least-squares slope of log seconds against log |V| over the first
-shape's meshes, ours and the paper's) and the plot ``table1_loglog.png``.
+shape's meshes, ours and the paper's; per method and scale, of the maximum over the scales, and
+pooled over kinds and scales) and the plot ``table1_loglog.png``.
 """
 
 from pathlib import Path
@@ -135,6 +136,36 @@ def slopes(cell: pd.DataFrame, shape: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def within_slope(groups) -> float:
+    """Common slope of log y on log x over groups of (x, y), each group its own intercept."""
+    num = den = 0.0
+    for x, y in groups:
+        lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+        num += ((lx - lx.mean()) * (ly - ly.mean())).sum()
+        den += ((lx - lx.mean()) ** 2).sum()
+    return num / den if den > 0 else np.nan
+
+
+def pooled(cell: pd.DataFrame, shape: str) -> pd.DataFrame:
+    """One slope per solver group over every kind and scale of ``shape`` (each series its own
+    intercept): steadier than one series on a noisy machine. The paper's: B and P, every t."""
+    mine = cell[(cell["shape"] == shape) & ~cell.capped & (cell.calls > 0) & (cell.family != "heat")]
+    paper = within_slope([(PAPER_VERTICES, [PAPER[f][i][j] for i in range(len(PAPER_VERTICES))])
+                          for f in ("B", "P") for j in range(4)])
+    rows = []
+    for name, methods in (("whole-mesh QP", ["clarabel", "cvxpy:CLARABEL"]), ("auto", ["auto"])):
+        part = mine[mine.method.isin(methods)]
+        groups = [(g.vertices, g.median_seconds) for _, g in part.groupby(["family", "method", "scale"])
+                  if len(g) >= 2]
+        rows.append({"shape": shape, "family": "B and P", "method": name, "scale": "pooled",
+                     "meshes": part.vertices.nunique(),
+                     "smallest_vertices": int(part.vertices.min()) if len(part) else None,
+                     "largest_vertices": int(part.vertices.max()) if len(part) else None,
+                     "slope": within_slope(groups) if part.vertices.nunique() >= 3 else np.nan,
+                     "paper_slope": paper, "paper_meshes": len(PAPER_VERTICES)})
+    return pd.DataFrame(rows)
+
+
 def plot(cell: pd.DataFrame, cap: float, path) -> None:
     import matplotlib
 
@@ -196,7 +227,7 @@ header = ("Seconds per kernel column, median over centres and repeats (see table
 with atomic_path(snakemake.output.md) as tmp:  # noqa: F821
     Path(tmp).write_text(header + "\n\n" + markdown(cell, cap) + "\n")
 first_shape = table["shape"].iloc[0]
-slope = slopes(cell, first_shape)
+slope = pd.concat([slopes(cell, first_shape), pooled(cell, first_shape)], ignore_index=True)
 write_table(slope, snakemake.output.slopes, snakemake.output.slopes_md, floatfmt=".2f")  # noqa: F821
 log.info("slopes:\n%s", slope.to_string())
 plot(cell, cap, snakemake.output.figure)  # noqa: F821

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 import msk
-from msk.kernel import kernel, tmax
+from msk.kernel import kernel, t_min, tmax
 from msk.spectral import heat_kernel
 from msk.timing import resized, timed_call
 from msk.workflow import start_log, write_table
@@ -71,8 +71,9 @@ small = msk.load_mesh("patch")
 for kind in ("prebiharmonic", "biharmonic"):
     for solver in KIND_SOLVERS:
         kernel(small, small.n_vertices // 2, kind, scale=0.05, solver=solver)
-    kernel(mesh, centres[0], kind, scale=min(cfg["scales"]), t_max=t_max[centres[0]]
-           if kind == "biharmonic" else None)
+    top = t_max[centres[0]] if kind == "biharmonic" else mesh.area
+    kernel(mesh, centres[0], kind, t=max(min(cfg["scales"]) * top, 1.01 * t_min(mesh, centres[0], kind)),
+           t_max=top)
 for method in ("expm", "spectral"):
     heat_kernel(small, small.n_vertices // 2, 0.01, method=method)
 

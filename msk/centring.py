@@ -2,7 +2,7 @@
 
 - :func:`support_area`: the area where a kernel is nonzero, or above a fraction of its maximum
   (the heat kernel is nowhere zero);
-- :func:`matched_kernel`: P_t or B_t whose support has a given area, by bisection on log(scale);
+- :func:`matched_kernel`: P_t or B_t whose support has a given area, by a search on log(scale);
 - :func:`isoline_distances`: geodesic distances from y along an isoline;
 - :func:`centring`: drift of the maximum and of the half-maximum centroid from y, and the spread
   of the distance from y along isolines (0 for isolines that are geodesic circles about y).
@@ -35,24 +35,32 @@ def matched_kernel(mesh, y: int, kind: str, area: float, *, tol: float = 0.03,
                    steps: int = 30) -> tuple[Kernel, float]:
     """The kernel of ``kind`` at ``y`` whose support area is ``area`` (relative ``tol``).
 
-    Bisection on log(scale) between the smallest feasible scale and 1 (support area grows with
-    t, C2); stops within ``tol`` or after ``steps`` solves and returns the closest kernel found,
-    with its support area.
+    The support area grows with t (C2), about like a power of it: each step interpolates
+    log(area) linearly in log(scale) between the two ends of a bracket, starting from the
+    smallest feasible scale (support about the area of y) and scale 1 (the whole mesh), the guess
+    kept inside the middle 60 % of the bracket so that it shrinks at every step. Stops within
+    ``tol`` or after ``steps`` solves and returns the closest kernel found, with its support area.
     """
     y = check_vertex(y, mesh.n_vertices)
     if not 0 < area <= mesh.area * (1 + 1e-9):
         raise KernelError(f"area must be in (0, mesh area = {mesh.area:.6g}], got {area}")
     t_max = tmax(mesh, y, kind)
-    lo, hi = np.log(t_min(mesh, y, kind) / t_max * (1 + 1e-9)), 0.0
+    lo = (np.log(t_min(mesh, y, kind) / t_max * (1 + 1e-9)), np.log(mesh.vertex_areas[y]))
+    hi = (0.0, np.log(mesh.area))
     best = None
     for _ in range(steps):
-        k = kernel(mesh, y, kind, scale=float(np.exp((lo + hi) / 2)), t_max=t_max)
+        guess = lo[0] + (np.log(area) - lo[1]) * (hi[0] - lo[0]) / (hi[1] - lo[1])
+        guess = float(np.clip(guess, lo[0] + 0.2 * (hi[0] - lo[0]), hi[0] - 0.2 * (hi[0] - lo[0])))
+        k = kernel(mesh, y, kind, scale=float(np.exp(guess)), t_max=t_max)
         found = support_area(mesh, k.values)
         if best is None or abs(found - area) < abs(best[1] - area):
             best = (k, found)
         if abs(found / area - 1) <= tol:
             break
-        lo, hi = (np.log(k.scale), hi) if found < area else (lo, np.log(k.scale))
+        if found < area:
+            lo = (guess, np.log(found))
+        else:
+            hi = (guess, np.log(found))
     return best
 
 

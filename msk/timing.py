@@ -13,6 +13,8 @@ import multiprocessing
 import time
 from collections.abc import Callable
 
+import numpy as np
+
 from msk import variants
 from msk.errors import MeshError
 from msk.mesh import Mesh
@@ -66,29 +68,45 @@ def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict |
 
 
 def resized(mesh: Mesh, n: int) -> Mesh:
-    """``mesh`` brought to about ``n`` vertices (within 1 %).
+    """``mesh`` brought to about ``n`` vertices (within 1 % for a closed mesh; a boundary, whose
+    edges split without the interior's count, leaves a few % fewer).
 
-    The mesh itself if it is within 1 % of ``n``; else, when ``n`` is larger, midpoint
-    subdivision (:func:`msk.variants.subdivided`: one round maps v vertices to about 4 v) up to
-    at least ``n``, kept as is if within 1 %; then quadric decimation to ``n``
-    (:func:`msk.variants.decimated`, trying the face orders of :data:`DECIMATION_SEEDS` when one
-    leaves an invalid mesh).
+    The mesh itself if it is within 1 % of ``n``; below its size, quadric decimation to ``n``
+    (:func:`msk.variants.decimated`); above it, decimation to about ``n / 4^r`` followed by r
+    rounds of midpoint subdivision (:func:`msk.variants.subdivided`; a round maps a closed mesh of
+    v vertices and Euler characteristic chi to 4 v - 3 chi), or the plain subdivision when that is
+    within 1 % of ``n``. (Decimating a subdivided mesh is avoided: the collapses of its flat
+    midpoint quads leave zero-area faces.) Each decimation tries the face orders of
+    :data:`DECIMATION_SEEDS` until one gives a valid mesh.
 
     Raises
     ------
     ValueError
         If ``n`` < 4.
     MeshError
-        If no decimation to ``n`` is a valid mesh.
+        If no decimation is a valid mesh.
     """
     if n < 4:
         raise ValueError(f"a mesh needs at least 4 vertices, asked {n}")
     if abs(mesh.n_vertices - n) <= 0.01 * n:
         return mesh
-    if n > mesh.n_vertices:
-        mesh = variants.subdivided(mesh, n).mesh
-        if abs(mesh.n_vertices - n) <= 0.01 * n:
-            return mesh
+    if n < mesh.n_vertices:
+        return _decimated(mesh, n)
+    finer = variants.subdivided(mesh, n).mesh
+    if abs(finer.n_vertices - n) <= 0.01 * n:
+        return finer
+    rounds = int(np.ceil(np.log(n / mesh.n_vertices) / np.log(4)))
+    chi = mesh.n_vertices - len(mesh.edges) + mesh.n_faces
+    coarse = float(n)
+    for _ in range(rounds):
+        coarse = (coarse + 3 * chi) / 4
+    finer = _decimated(mesh, int(round(coarse)))
+    for _ in range(rounds):
+        finer = variants.subdivided(finer, finer.n_vertices + 1).mesh
+    return finer
+
+
+def _decimated(mesh: Mesh, n: int) -> Mesh:
     errors = []
     for seed in DECIMATION_SEEDS:
         try:

@@ -43,5 +43,7 @@ def test_resized_decimates_and_subdivides_to_the_size():
     patch = msk.patch()                            # 41 x 41 grid -> 81 x 81 after one round
     fine = resized(patch, 81 * 81)
     assert fine.n_vertices == 81 * 81 and fine.area == pytest.approx(patch.area, rel=1e-12)
-    mid = resized(patch, 5000)
-    assert abs(mid.n_vertices - 5000) <= 50
+    mid = resized(patch, 5000)                     # a boundary: a few % short
+    assert 0.95 * 5000 <= mid.n_vertices <= 5000
+    up = resized(cow, 11000)                       # closed: decimated to 2752, then 4 v - 6
+    assert abs(up.n_vertices - 11000) <= 110 and up.n_vertices % 2 == 0
