@@ -70,7 +70,8 @@ def interpolate(mesh, anchors, values, *, kernel: str = "prebiharmonic", scale=N
     scale, t : float, optional
         At most one. P_t: ``scale = t / Area``, default ``1 / m`` (the paper's ``t = t_max / m``).
         B_t: ``scale = t / t_max(y_j)`` per anchor, default ``1 / m``; or one budget ``t`` (area
-        units) for all anchors. Heat: ``t`` only, a time on the unit-area mesh, default
+        units) for all anchors. Heat (by the spectral sum, eigenpairs shared by the anchors, terms
+        below 1e-6 dropped): ``t`` only, a time on the unit-area mesh, default
         ``1 / (4 m)``: the disk holding 86 % of the heat, of radius ``2 sqrt(2 t)``, then has area
         ``8 pi t = 6.3 / m``, about the support of P_t at ``t = Area / m`` (5.4 Area / m).
         Global biharmonic: neither.
@@ -154,7 +155,10 @@ def _columns(mesh, anchors, kernel, scale, t, n_jobs) -> tuple[np.ndarray, float
         if scale is not None:
             raise KernelError("the heat kernel takes t (time on the unit-area mesh), not scale")
         t = 1.0 / (4 * m) if t is None else float(t)
-        return np.column_stack([heat_kernel(mesh, int(y), t).values for y in anchors]), t
+        # the spectral sum: its eigenpairs are computed once for all the anchors (the matrix
+        # exponential costs one ||t W^-1 L||-long run per anchor: minutes on a 3K-vertex cow)
+        return np.column_stack([heat_kernel(mesh, int(y), t, method="spectral").values
+                                for y in anchors]), t
     if kernel == "biharmonic" and t is not None:
         columns = [one_kernel(mesh, int(y), kernel, t=t) for y in anchors]
     else:
