@@ -171,18 +171,18 @@ def plot(cell: pd.DataFrame, cap: float, path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import FixedLocator, NullLocator
 
     colours = dict(zip(PAPER_SCALES, ["#1b9e77", "#d95f02", "#7570b3", "#e7298a"], strict=True))
     styles = {"auto": "-", "clarabel": "--", "cvxpy:CLARABEL": ":", "expm": "-", "spectral": "-"}
     shapes = list(cell["shape"].unique())
-    fig, axes = plt.subplots(1, 4, figsize=(18, 4.6), sharey=True)
+    fig, axes = plt.subplots(1, 4, figsize=(18, 5.2), sharey=True)
     for ax, (family, methods, key) in zip(axes, FAMILIES, strict=True):
         for j, scale in enumerate(PAPER_SCALES):
             c = colours[scale]
-            label = fraction(scale) if family != "heat" else f"t={fraction(scale)}"
             paper_y = [PAPER[key][i][j] for i in range(len(PAPER_VERTICES))]
-            ax.plot(PAPER_VERTICES, [np.nan if v is None else v for v in paper_y], color=c, lw=4,
-                    alpha=0.2, label=f"paper {label}")
+            ax.plot(PAPER_VERTICES, [np.nan if v is None else v for v in paper_y], color=c, lw=5, alpha=0.2)
             for method in methods:
                 for k, shape in enumerate(shapes):
                     one = cell[(cell.family == family) & (cell.method == method) & (cell.scale == scale)
@@ -191,20 +191,32 @@ def plot(cell: pd.DataFrame, cap: float, path) -> None:
                         continue
                     y = np.where(one.capped, np.nan, one.median_seconds)
                     ax.plot(one.vertices, y, styles[method], color=c, marker="o" if k == 0 else "s",
-                            mfc=c if k == 0 else "none",
-                            label=f"{SHORT[method]} {label}" + (f" ({shape})" if k else ""))
+                            mfc=c if k == 0 else "none")
                     over = one[one.capped]
                     ax.plot(over.vertices, np.full(len(over), cap), "^", color=c, ms=9, mfc="none")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ticks = [v for v in (2000, 4000, 8000, 16000, 32000, 64000)
+                 if cell.vertices.min() / 1.5 <= v <= max(cell.vertices.max(), PAPER_VERTICES[-1]) * 1.5]
+        ax.xaxis.set_major_locator(FixedLocator(ticks))
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xticklabels([f"{v // 1000}K" for v in ticks])
         ax.set_xlabel("|V|")
-        ax.set_title({"B": "B_t", "P": "P_t", "expm": "heat, expm", "spectral": "heat, spectral"}[key])
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
+        ax.set_title({"B": "B_t", "P": "P_t", "expm": "heat, matrix exponential",
+                      "spectral": "heat, spectral sum"}[key])
+        ax.grid(True, which="major", alpha=0.3)
     axes[0].set_ylabel("seconds (median)")
-    fig.suptitle(f"Table 1: time against mesh size (log-log). Thick pale lines: the paper (MATLAB + "
-                 f"MOSEK, 2011 laptop); open triangles: over the {cap:g} s cap; squares: the second "
-                 "shape", fontsize=9)
+    handles = ([Line2D([], [], color=colours[s], lw=2,
+                       label=f"t = t_max/{round(1 / s)} (heat: t = 1/{round(1 / s)})") for s in PAPER_SCALES]
+               + [Line2D([], [], color="k", ls=styles[m], label=SHORT[m]) for m in KERNEL_SOLVERS]
+               + [Line2D([], [], color="gray", lw=5, alpha=0.3, label="paper")]
+               + [Line2D([], [], color="k", marker="o" if k == 0 else "s", mfc="k" if k == 0 else "none",
+                         ls="", label=shape) for k, shape in enumerate(shapes)]
+               + [Line2D([], [], color="k", marker="^", mfc="none", ls="", label=f"over the {cap:g} s cap")])
+    fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=9, frameon=False)
+    fig.suptitle("Table 1: time against mesh size (log-log); the paper: MATLAB + MOSEK, 2011 laptop "
+                 "(compare slopes, not seconds)", fontsize=10)
+    fig.subplots_adjust(bottom=0.24, top=0.88, wspace=0.08)
     save_figure(fig, path)
     plt.close(fig)
 
@@ -215,7 +227,8 @@ table = pd.concat([pd.read_csv(p) for p in snakemake.input], ignore_index=True) 
 table["cap_seconds"] = cap
 write_table(table, snakemake.output.csv)  # noqa: F821
 cell = cells(table)
-t_max_seconds = table[table.method == "tmax"].groupby("mesh").seconds.median()
+t_max_seconds = table[table.method == "tmax"].groupby("mesh", sort=False).seconds.median()
+stiffness = table.groupby("mesh", sort=False).stiffness.first()
 header = ("Seconds per kernel column, median over centres and repeats (see table1.csv). Ours: this "
           "machine, one process per mesh, one BLAS thread; `auto` is msk's local solver, `clarabel` "
           "the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and Clarabel. `paper`: "
@@ -223,7 +236,9 @@ header = ("Seconds per kernel column, median over centres and repeats (see table
           "largest rows are other models (TOSCA cat0, michael0). Compare shapes and ratios, not "
           f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s (or not run after a cheaper call "
           "of the same method was). B_t's t_max (one sparse factorisation) is timed apart: "
-          + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ".")
+          + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ". The matrix "
+          "exponential's cost grows with t max_i (W^-1 L)_ii on the unit-area mesh: "
+          + ", ".join(f"{m} {s:.3g}" for m, s in stiffness.items()) + ".")
 with atomic_path(snakemake.output.md) as tmp:  # noqa: F821
     Path(tmp).write_text(header + "\n\n" + markdown(cell, cap) + "\n")
 first_shape = table["shape"].iloc[0]

@@ -57,7 +57,11 @@ centres = [int(c) for c in np.random.default_rng(cfg["seed"]).choice(n, cfg["cen
 slow_centres = centres[:cfg["slow_centres"]]
 cap, repeats, fast = cfg["cap_seconds"], cfg["repeats"], cfg["repeat_below_seconds"]
 log.info("%s (asked %d): %d vertices; centres %s; cap %g s", mesh.name, target, n, centres, cap)
-common = {"shape": shape, "target_vertices": target, "mesh": mesh.name, "vertices": n}
+# the largest diagonal entry of W^-1 L on the unit-area mesh bounds ||W^-1 L|| within a factor 2:
+# the matrix exponential's cost grows with t times it (badly shaped triangles make it large)
+stiffness = float((mesh.laplacian.diagonal() * mesh.area / mesh.vertex_areas).max())
+common = {"shape": shape, "target_vertices": target, "mesh": mesh.name, "vertices": n,
+          "stiffness": stiffness}
 rows = []
 t_max = {}
 for y in centres:
