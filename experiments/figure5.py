@@ -40,11 +40,13 @@ for panel, mesh_path, ref_path, family_path in zip(snakemake.params.panels,  # n
         y = int(np.flatnonzero(kept == y)[0])
     entry = DATASETS.get(original.name.split("-sub")[0])
     view = {"view": entry.view, "up": entry.up} if entry else {}
+    if "view" in panel:
+        view["view"] = panel["view"]
     letter = LETTER[panel["kind"]]
     images.append(render(shown, f, size=size, scale_to_max=False, markers=[y], **view))
-    titles.append(f"{panel['experiment']}: {original.name} ({original.n_vertices} v), "
-                  f"{letter}, t = {panel['scale']:g} t_max")
+    titles.append(f"{panel['experiment']}: {original.name}, {letter} at {panel['scale']:g} t_max")
     images.append(render(variant, g["values"], size=size, scale_to_max=False, markers=[g["y"]], **view))
-    titles.append(f"{panel['variant']} ({variant.n_vertices} v): RMS {row.rms:.1e}, max {row.max_abs:.1e}")
-    log.info("%s %s: rms %.3g max %.3g", panel["experiment"], panel["variant"], row.rms, row.max_abs)
+    titles.append(f"{panel['variant']}: RMS {row.rms_support:.3f}, max {row.max_abs:.2f}")
+    log.info("%s %s: %d -> %d vertices, rms on the support %.3g, max %.3g", panel["experiment"],
+             panel["variant"], original.n_vertices, variant.n_vertices, row.rms_support, row.max_abs)
 figure_grid(images, titles, ncols=2, path=snakemake.output[0])  # noqa: F821

@@ -18,7 +18,7 @@ table = pd.concat([pd.read_csv(path) for path in snakemake.input], ignore_index=
 # per experiment: the plot's x column, the columns naming one line, and the Markdown's own columns
 LAYOUT = {
     "noise": ("sigma", ["direction", "scale"], ["direction", "sigma"]),
-    "tessellation": ("variant_n_vertices", ["scale"], ["variant_n_vertices", "variant_y"]),
+    "tessellation": ("variant_n_vertices", ["scale"], ["variant_n_vertices", "centre_offset"]),
     "deformation": ("scale", ["variant"], ["variant", "mesh", "edge_distortion_median",
                                            "edge_distortion_p95"]),
     "partial": ("scale", ["variant"], ["variant", "mesh", "t", "variant_n_vertices",

@@ -38,7 +38,8 @@ def variant_family(original: Mesh, references, variant: Variant, y: int, *, same
     Returns
     -------
     rows : list of dict
-        One per reference: kind, scale and t on both meshes, the variant's centre and size, the
+        One per reference: kind, scale and t on both meshes, the variant's centre, its distance
+        from the original's (``centre_offset``, in mean edge lengths of the original) and size, the
         measures of :func:`msk.variants.compare`, the transfer, the solver and worst KKT residual
         of the variant's kernel.
     kernels : list of Kernel
@@ -61,6 +62,7 @@ def variant_family(original: Mesh, references, variant: Variant, y: int, *, same
             scales = [references[i][1]["t"] / t_max for i in mine]
         family = kernels(variant.mesh, [y_variant], scales, kind, n_jobs=1, progress=False)[0]
         found.update(zip(mine, family))
+    offset = float(np.linalg.norm(variant.mesh.V[y_variant] - original.V[y]) / original.mean_edge_length)
     rows = []
     for i, (values, meta) in enumerate(references):
         k = found[i]
@@ -68,6 +70,7 @@ def variant_family(original: Mesh, references, variant: Variant, y: int, *, same
                                    support_tol=support_tol)
         rows.append({"kind": meta["kind"], "scale": meta["scale"], "t": meta["t"],
                      "variant_scale": k.scale, "variant_t": k.t, "y": y, "variant_y": y_variant,
+                     "centre_offset": offset,
                      "n_vertices": original.n_vertices, "variant_n_vertices": variant.mesh.n_vertices,
                      **measures, "solver": k.solver, "kkt_worst": k.certificate.worst})
     return rows, [found[i] for i in range(len(references))]

@@ -41,8 +41,8 @@ def _robustness_shards():
                                     "mesh": sub["mesh"], "y": sub["y"],
                                     "scales": sorted(set(partial["scales"]) | {sub["around"]}),
                                     "same": "t", "on": "variant", "by": "vertex map", "support_tol": 1e-7}
-    for name, cut in partial["cuts"].items():
-        shards["partial", name] = {
+    for cut in partial["cuts"]:
+        shards["partial", cut["name"]] = {
             "variant": {"type": "cut", "normal": cut["normal"], "offset": cut["offset"], "keep": cut["keep"]},
             "mesh": cut["mesh"], "y": cut["y"], "scales": partial["scales"],
             "same": "t", "on": "variant", "by": "closest point", "support_tol": 1e-3}
