@@ -34,13 +34,13 @@ robustness:
     scales: [0.003, 0.01, 0.03, 0.1]
     submesh: {mesh: bunny10k, y: 673, around: 0.01}
     cuts:
-      forearm: {mesh: human, y: 10501, normal: [1, 0, 0], offset: 0.28, keep: positive}
-      bunny: {mesh: bunny10k, y: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}
+      - {name: forearm, mesh: human, y: 10501, normal: [1, 0, 0], offset: 0.28, keep: positive}
+      - {name: bunny, mesh: bunny10k, y: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}
   figure5:
     - {experiment: noise, variant: normal-0.3, kind: biharmonic, scale: 0.03}
     - {experiment: tessellation, variant: "3000", kind: biharmonic, scale: 0.01}
     - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.03}
-    - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01}
+    - {experiment: partial, variant: forearm, kind: biharmonic, scale: 0.01, view: [5, -60]}
 # --- applications (rules/applications.smk) ---
 applications:
   seed: 0

@@ -111,7 +111,7 @@ properties:
             properties:
               mesh: {const: human}
               y: {type: integer, minimum: 0}
-              poses: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+              poses: {type: array, items: {type: integer, minimum: 1}}
             required: [mesh, y, poses]
           bend:
             type: object
@@ -143,16 +143,18 @@ properties:
                        description: the part is the faces around the supports at this scale (2 rings)}
             required: [mesh, y, around]
           cuts:
-            type: object
-            additionalProperties:
+            type: array
+            description: remeshed plane cuts (a list, so that a config file replaces it whole)
+            items:
               type: object
               properties:
+                name: {type: string, pattern: "^[A-Za-z0-9.-]+$"}
                 mesh: {type: string}
                 y: {type: integer, minimum: 0}
                 normal: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
                 offset: {type: number}
                 keep: {enum: [positive, negative]}
-              required: [mesh, y, normal, offset, keep]
+              required: [name, mesh, y, normal, offset, keep]
         required: [scales, submesh, cuts]
         additionalProperties: false
       figure5:
@@ -165,6 +167,8 @@ properties:
             variant: {type: string}
             kind: {enum: [prebiharmonic, biharmonic]}
             scale: {type: number, exclusiveMinimum: 0}
+            view: {type: array, items: {type: number}, minItems: 2, maxItems: 2,
+                   description: "(elevation, azimuth) in degrees; default the data set's view"}
           required: [experiment, variant, kind, scale]
     required: [noise, tessellation, deformation, partial, figure5]
     additionalProperties: false

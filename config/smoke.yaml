@@ -14,25 +14,26 @@ limits: {meshes: [patch], scales: [1.05], solver: clarabel}
 solver_agreement: {mesh: patch, scales: [0.05], solvers: [clarabel, osqp]}
 support_growth: {mesh: patch, smallest: 0.01, largest: 0.1, steps: 4}
 # --- robustness (rules/robustness.smk) ---
-# the noise rows are default-config rows (same mesh, centre, scale, seed), so C8 reads alike
+# all on the cow at vertex 231; the noise rows are default-config rows (same mesh, centre, scale,
+# seed), so C8 reads alike
 robustness:
   noise: {mesh: cow, y: 231, scales: [0.1], sigmas: [0.5], directions: [isotropic], seed: 0}
   tessellation: {mesh: cow, y: 231, scales: [0.1], sizes: [1000], seed: 0}
   deformation:
-    scales: [0.02]
-    poses: {mesh: human, y: 5000, poses: [1]}
+    scales: [0.1]
+    poses: {mesh: human, y: 10764, poses: []}
     bend: {mesh: cow, y: 231, angle_deg: 30}
-    controls: {mesh: patch, y: 840, seed: 0, factor: 3.0}
+    controls: {mesh: cow, y: 231, seed: 0, factor: 3.0}
   partial:
-    scales: [0.01, 0.1]
-    submesh: {mesh: patch, y: 840, around: 0.01}
+    scales: [0.03, 0.1]
+    submesh: {mesh: cow, y: 231, around: 0.03}
     cuts:
-      patch: {mesh: patch, y: 840, normal: [1, 0, 0], offset: 0.65, keep: negative}
+      - {name: cow, mesh: cow, y: 231, normal: [0, 0, 1], offset: 0.569, keep: negative}
   figure5:
     - {experiment: noise, variant: isotropic-0.5, kind: biharmonic, scale: 0.1}
     - {experiment: tessellation, variant: "1000", kind: biharmonic, scale: 0.1}
-    - {experiment: deformation, variant: pose-1, kind: biharmonic, scale: 0.02}
-    - {experiment: partial, variant: patch, kind: biharmonic, scale: 0.01}
+    - {experiment: deformation, variant: bent, kind: biharmonic, scale: 0.1}
+    - {experiment: partial, variant: cow, kind: prebiharmonic, scale: 0.03}
 # --- applications (rules/applications.smk) ---
 applications:
   seed: 0

@@ -118,17 +118,20 @@ def c5():
     partial = table("robustness_partial.csv")
     if partial is None:
         return None
-    inside = partial[partial.support_outside_part == 0]
-    exact = inside[inside.variant == "submesh"]
-    cut = inside[inside.variant != "submesh"]
-    crossing = partial[partial.support_outside_part > 0].sort_values("support_outside_part")
+    # a remeshed cut counts as holding the support when at most 1 % of the support's area is off
+    # it (a band about an edge wide along the cut, where the remeshed border passes); the exact
+    # part must hold all of it
+    exact_part = partial.variant == "submesh"
+    inside = partial.support_outside_part <= exact_part.map({True: 0.0, False: 0.01})
+    exact, cut = partial[exact_part & inside], partial[~exact_part & inside]
+    crossing = partial[~inside].sort_values("support_outside_part")
     text = (f"vertex-sharing part around the support: max difference {exact.max_abs.max():.1e} "
             f"over {len(exact)} kernels with the support inside; remeshed plane cuts "
             f"({', '.join(sorted(cut.variant.unique()))}), support inside: RMS on the support at "
             f"most {cut.rms_support.max():.3f}, max {cut.max_abs.max():.3f} ({len(cut)} kernels)")
     if len(crossing):
-        text += (f"; support crossing the cut ({crossing.support_outside_part.min():.0%} to "
-                 f"{crossing.support_outside_part.max():.0%} of it outside): max difference "
+        text += (f"; support crossing the cut ({crossing.support_outside_part.min():.1%} to "
+                 f"{crossing.support_outside_part.max():.1%} of it outside): max difference "
                  f"{crossing.max_abs.min():.2g} to {crossing.max_abs.max():.2g}")
     if exact.empty or cut.empty:
         return NOT, text + " (no kernel with its support inside a part)", "robustness_partial.csv"
@@ -161,14 +164,17 @@ def c8():
     by_size = tess.groupby("variant_n_vertices").rms_support.max()
     calm = by_sigma[by_sigma <= NEAR].index
     fine = by_size[by_size <= NEAR].index
-    text = (f"noise (sigma / mean edge length {by_sigma.index.min():g} to {by_sigma.index.max():g}, "
-            f"normal and isotropic, {noise.mesh.iloc[0]}): worst RMS on the support "
+    text = (f"noise (sigma / mean edge length {', '.join(f'{v:g}' for v in by_sigma.index)}; "
+            f"{' and '.join(sorted(noise.direction.unique()))}; {noise.mesh.iloc[0]}): worst RMS on the "
+            "support "
             + ", ".join(f"{v:.3f}" for v in by_sigma)
-            + f" (below {NEAR:g} up to sigma {calm.max() if len(calm) else 0:g}), max difference up "
+            + (f" (below {NEAR:g} up to sigma {calm.max():g})" if len(calm) else f" (none below {NEAR:g})")
+            + ", max difference up "
             f"to {noise.max_abs.max():.2f}; decimation of {tess.mesh.iloc[0]} "
             f"({tess.n_vertices.iloc[0]} vertices) to " + ", ".join(str(n) for n in by_size.index[::-1])
             + ": worst RMS on the support " + ", ".join(f"{v:.3f}" for v in by_size.iloc[::-1])
-            + f" (below {NEAR:g} down to {fine.min() if len(fine) else '-'} vertices), max "
+            + (f" (below {NEAR:g} down to {fine.min()} vertices)" if len(fine) else f" (none below {NEAR:g})")
+            + ", max "
             f"{tess.max_abs.max():.2f}")
     # robust: within NEAR everywhere; within twice that, reproduced with a difference
     worst = max(by_sigma.max(), by_size.max())
