@@ -53,7 +53,7 @@ applications:
   figure9_pose: 1
 # --- timing (rules/timing.smk) ---
 table1:
-  series: [{shape: bunny, sizes: [400, 800, 1600]}, {shape: cow, sizes: [800, 1600]}]
+  series: [{shape: bunny, sizes: [400, 800, 1600]}, {shape: cow, sizes: [1600]}]
   scales: [0.25, 0.00390625]
   whole_mesh_scales: [0.25]
   heat_t: [0.25, 0.00390625]
@@ -61,8 +61,8 @@ table1:
   slow_centres: 1
   repeats: 1
   repeat_below_seconds: 1.0
-  cap_seconds: 2
+  cap_seconds: 4
   seed: 0
-figure6: {mesh: cow, y: 1500, heat_t: [0.015625, 0.0625], heat_threshold: 0.1,
-          area_tolerance: 0.05, levels: [0.5], points_per_isoline: 40}
+figure6: {mesh: cow, y: 231, heat_t: [0.015625, 0.0625], heat_threshold: 0.1,
+          area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 60}
 bench_solvers: false
