@@ -29,14 +29,14 @@ def _references(mesh, y, scales):
 def test_rigid_motion_and_scaling_leave_the_kernel_unchanged(patch):
     refs = _references(patch, 840, [0.02, 0.08])
     for variant, area_ratio in [(mv.rigid(patch, seed=1), 1.0), (mv.scaled(patch, 3.0), 9.0)]:
-        for on in ("original", "variant"):
-            rows, family = variant_family(patch, refs, variant, 840, on=on)
-            for row in rows:
-                assert row["max_abs"] <= 1e-8 and row["iou"] == 1.0
-                # t / t_max is kept; t is an area, so it scales by factor^2
-                assert abs(row["variant_t"] / row["t"] / area_ratio - 1) < 1e-9
-                assert row["transfer"] == f"{'variant' if on == 'original' else 'original'} -> {on} " \
-                                          "by vertex map"
+        rows, family = variant_family(patch, refs, variant, 840)
+        for row, k, (f, _) in zip(rows, family, refs):
+            assert row["max_abs"] <= 1e-8 and row["iou"] == 1.0
+            assert row["transfer"] == "variant -> original by vertex map"
+            # t / t_max is kept; t is an area, so it scales by factor^2
+            assert abs(row["variant_t"] / row["t"] / area_ratio - 1) < 1e-9
+            other = mv.compare_variant(patch, f, variant, k.values, on="variant")
+            assert other["max_abs"] <= 1e-8 and other["transfer"] == "original -> variant by vertex map"
     with pytest.raises(ValueError, match="same"):
         variant_family(patch, refs, mv.rigid(patch, seed=1), 840, same="area")
 
