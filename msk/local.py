@@ -120,8 +120,8 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         region = grown
 
 
-def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 10,
-               max_iter: int = 40, budget: float = 20.0):
+def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,
+               max_iter: int = 100, budget: float = 40.0):
     """Primal-dual active set iterations from the support ``region``.
 
     Parameters
@@ -130,10 +130,12 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     region : (n,) bool, the first support (must contain y)
     signs : (n,) float or None, the first signs (exact form); where 0 or None they come from the
         budget-free solution on ``region`` (f_y = 1 and, for B_t, w' f = 0)
-    patience : stop after this many iterations that do not lower the number of changes
+    patience : stop after this many iterations that do not lower the number of changes (B_t at
+        t_max/64 on the bunny: a chaotic first phase of 10 to 20 iterations with the multipliers
+        swinging, then the changes shrink steadily; 27 to 71 iterations in all)
     max_iter : stop after this many iterations
     budget : stop after this many times the first iteration's time (an interior-point solve of
-        that size costs about twenty such factorisations)
+        that size costs about forty such factorisations)
 
     Returns
     -------
