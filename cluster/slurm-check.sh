@@ -10,7 +10,8 @@ DIR=${MSK_SLURM_DIR:-/tmp/msk-slurm}
 BIN=.venv/bin
 
 bash cluster/slurm-start.sh
-"$BIN/python" -c "import snakemake_executor_plugin_slurm" 2>/dev/null || "$BIN/pip" install -q -e '.[cluster]'
+"$BIN/python" -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
+    || { echo "slurm-check: the SLURM executor plugin is missing: make slurm-check installs it" >&2; exit 1; }
 
 rm -rf "$OUT"
 mkdir -p "$OUT"
