@@ -43,12 +43,13 @@ def fraction(scale: float) -> str:
 
 
 def cells(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per (shape, mesh, family, method, scale): median seconds of the finished calls and
-    whether any call was over the cap (or skipped after one)."""
+    """One row per (shape, mesh, family, method, scale): median CPU seconds of the finished calls
+    (and wall seconds) and whether any call was over the cap (or skipped after one)."""
     timed = table[table.method != "tmax"]
     keys = ["shape", "target_vertices", "mesh", "vertices", "family", "method", "scale"]
     return timed.groupby(keys).agg(
-        median_seconds=("seconds", "median"), calls=("seconds", "count"),
+        median_seconds=("cpu_seconds", "median"), median_wall_seconds=("seconds", "median"),
+        calls=("seconds", "count"),
         capped=("status", lambda s: bool(s.isin(["over cap", "skipped"]).any())),
         failed=("status", lambda s: int((s == "failed").sum()))).reset_index()
 
@@ -230,12 +231,14 @@ cell = cells(table)
 t_max_seconds = table[table.method == "tmax"].groupby("mesh", sort=False).seconds.median()
 stiffness = table.groupby("mesh", sort=False).stiffness.first()
 header = ("Seconds per kernel column, median over centres and repeats (see table1.csv). Ours: this "
-          "machine, one process per mesh, one BLAS thread; `auto` is msk's local solver, `clarabel` "
+          "machine, one process per mesh, one BLAS thread; CPU seconds of the call (its wall time "
+          "on an idle core; steadier than wall time on a shared machine; the wall time is in "
+          "table1.csv); `auto` is msk's local solver, `clarabel` "
           "the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and Clarabel. `paper`: "
           "Rustamov's Table 1, MATLAB + MOSEK on a 3.06 GHz laptop, single thread, 2011; its two "
           "largest rows are other models (TOSCA cat0, michael0). Compare shapes and ratios, not "
-          f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s (or not run after a cheaper call "
-          "of the same method was). B_t's t_max (one sparse factorisation) is timed apart: "
+          f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s of wall time (or not run after a "
+          "cheaper call of the same method was). B_t's t_max (one sparse factorisation) is timed apart: "
           + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ". The matrix "
           "exponential's cost grows with t max_i (W^-1 L)_ii on the unit-area mesh: "
           + ", ".join(f"{m} {s:.3g}" for m, s in stiffness.items()) + ".")

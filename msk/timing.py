@@ -33,8 +33,11 @@ def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict |
     Returns
     -------
     (seconds, info)
-        ``fn``'s wall time and its dict; ``(None, None)`` if it did not finish within ``cap``
-        seconds (the child is killed); ``(None, {"error": "Type: message"})`` if it raised.
+        ``fn``'s wall time and its dict, with ``info["cpu_seconds"]`` the CPU time of the child
+        during the call (all its threads; the wall time on an idle core for a one-thread call,
+        and steadier than it on a shared machine); ``(None, None)`` if it did not finish within
+        ``cap`` seconds of wall time (the child is killed); ``(None, {"error": "Type: message"})``
+        if it raised.
     """
     if not cap > 0:
         raise ValueError(f"cap must be > 0 seconds, got {cap}")
@@ -42,13 +45,13 @@ def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict |
     receive, send = context.Pipe(duplex=False)
 
     def child():
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             info = fn()
         except Exception as exc:  # noqa: BLE001  (reported to the parent, which goes on)
             send.send((None, {"error": f"{type(exc).__name__}: {exc}"}))
             return
-        send.send((time.perf_counter() - start, info))
+        send.send((time.perf_counter() - start, info | {"cpu_seconds": time.process_time() - cpu}))
 
     process = context.Process(target=child, daemon=True)
     process.start()

@@ -17,8 +17,18 @@ def test_timed_call_returns_the_childs_result_and_time():
         return {"sum": float(table.sum())}
 
     seconds, info = timed_call(fn, cap=30)
-    assert info == {"sum": 10.0}
+    assert info["sum"] == 10.0
     assert seconds >= 0.05
+    assert 0 <= info["cpu_seconds"] < 0.05          # sleeping uses no CPU
+
+    def busy():
+        end = time.process_time() + 0.2
+        while time.process_time() < end:
+            pass
+        return {}
+
+    seconds, info = timed_call(busy, cap=30)
+    assert 0.2 <= info["cpu_seconds"] <= seconds + 0.01
 
 
 def test_timed_call_stops_at_the_cap_and_reports_errors():
