@@ -245,11 +245,11 @@ def c14():
 
 
 def _table1_cells(timings: pd.DataFrame) -> pd.DataFrame:
-    """Median seconds per (shape, mesh, family, method, scale), and whether a call of the cell was
-    over the cap (or skipped after one): then the cap is a lower bound of the cell."""
+    """Median CPU seconds per (shape, mesh, family, method, scale), and whether a call of the cell
+    was over the cap (or skipped after one): then the cap is a lower bound of the cell."""
     timed = timings[timings.method != "tmax"]
     keys = ["shape", "vertices", "family", "method", "scale"]
-    cells = timed.groupby(keys).agg(seconds=("seconds", "median"), cap=("cap_seconds", "first"),
+    cells = timed.groupby(keys).agg(seconds=("cpu_seconds", "median"), cap=("cap_seconds", "first"),
                                     capped=("status", lambda s: s.isin(["over cap", "skipped"]).any()))
     cells["seconds"] = cells.seconds.where(~cells.capped, cells.cap)
     return cells.reset_index()
@@ -271,15 +271,22 @@ def c11():
     # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2)
     linear = pool.slope["whole-mesh QP"] <= 1.5
     largest = mine.vertices.max()
-    heat = mine[(mine.vertices == largest) & (mine.family == "heat")].set_index(["method", "scale"])
-    ts = sorted(heat.index.get_level_values("scale").unique())
+    heat = mine[mine.family == "heat"]
+    ts = sorted(heat.scale.unique())
 
     def ratio(method, slow, fast):
-        bound = ">= " if heat.capped[(method, slow)] else ""
-        return heat.seconds[(method, slow)] / heat.seconds[(method, fast)], bound
+        """The largest slow / fast time of ``method`` over the meshes where its fast end finished."""
+        rows = heat[heat.method == method]
+        found = (float("nan"), "", 0)
+        for n in rows[(rows.scale == fast) & ~rows.capped].vertices:
+            at = rows[rows.vertices == n].set_index("scale")
+            r = at.seconds[slow] / at.seconds[fast]
+            if not r <= found[0]:
+                found = (r, ">= " if at.capped[slow] else "", int(n))
+        return found
 
-    expm, expm_bound = ratio("expm", ts[-1], ts[0])
-    spectral, spectral_bound = ratio("spectral", ts[0], ts[-1])
+    expm, expm_bound, expm_n = ratio("expm", ts[-1], ts[0])
+    spectral, spectral_bound, spectral_n = ratio("spectral", ts[0], ts[-1])
     # the direction is the point: the effect is 10-100x at quiet (the paper's table too), while
     # two calls on this shared machine can differ by 50 %; so 1.5x counts as slower (capped calls
     # count as the cap, a lower bound)
@@ -288,10 +295,10 @@ def c11():
             f"{int(largest)} vertices): whole-mesh QP (Clarabel) B {whole[0]:.2f}, P {whole[1]:.2f}; "
             f"msk auto B {auto[0]:.2f}, P {auto[1]:.2f}. Pooled over B, P and t: whole-mesh QP "
             f"{pool.slope['whole-mesh QP']:.2f}, auto {pool.slope['auto']:.2f}, paper "
-            f"{pool.paper_slope['whole-mesh QP']:.2f}. "
-            f"Heat at {int(largest)} vertices: expm {expm_bound}{expm:.3g}x slower at t = {ts[-1]:g} "
-            f"than at t = {ts[0]:g}, spectral sum {spectral_bound}{spectral:.3g}x slower at t = "
-            f"{ts[0]:g} than at {ts[-1]:g}. "
+            f"{pool.paper_slope['whole-mesh QP']:.2f}. Heat: expm {expm_bound}{expm:.3g}x slower at "
+            f"t = {ts[-1]:g} than at t = {ts[0]:g} ({expm_n} vertices), spectral sum "
+            f"{spectral_bound}{spectral:.3g}x slower at t = {ts[0]:g} than at {ts[-1]:g} "
+            f"({spectral_n} vertices). "
             + ("As in the paper's table: expm slows at LARGE t, the spectral sum at small t"
                if heat_as_paper else "The paper's heat pattern (expm slow at large t, spectral at "
                "small t) is not seen"))
