@@ -42,12 +42,18 @@ for col, kind in enumerate(["prebiharmonic", "biharmonic"]):
     for r, (measure, label) in enumerate([("rms_support", "RMS difference on the supports"),
                                           ("max_abs", "max |difference|")]):
         ax = axes[r, col]
+        first = None
         for key, group in part.groupby(lines, sort=False):
             key = key if isinstance(key, tuple) else (key,)
             group = group.sort_values(x)
             name = ", ".join(f"{c} {v:g}" if isinstance(v, float) else str(v)
                              for c, v in zip(lines, key))
+            first = first or name
             ax.plot(group[x], np.maximum(group[measure], 1e-16), marker="o", label=name)
+            if experiment == "partial":
+                out = group[group.support_outside_part > 0]
+                ax.scatter(out[x], np.maximum(out[measure], 1e-16), marker="x", color="black",
+                           zorder=3, label="support crosses the cut" if name == first else None)
         ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
         ax.set_ylabel(label)
@@ -60,6 +66,7 @@ for col, kind in enumerate(["prebiharmonic", "biharmonic"]):
         if x in ("scale", "variant_n_vertices"):
             ax.set_xscale("log")
 axes[0, 1].legend(fontsize=7)
-fig.suptitle(f"Kernel on the variant against the original ({table.transfer.iloc[0]}); kernels are 1 at y")
+fig.suptitle(f"Kernel on the variant against the original ({'; '.join(table.transfer.unique())}); "
+             "kernels are 1 at y", fontsize=10)
 save_figure(fig, snakemake.output.plot)  # noqa: F821
 log.info("%d rows", len(table))

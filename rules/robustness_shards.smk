@@ -21,7 +21,9 @@ def _robustness_shards():
             "mesh": tess["mesh"], "y": tess["y"], "scales": tess["scales"],
             "same": "scale", "on": "variant", "by": "closest point", "support_tol": 1e-3}
     deform = ROB["deformation"]
-    same_connectivity = {"scales": deform["scales"], "same": "scale", "on": "original",
+    # near-isometries keep the area, and the kernels are local: compare at the same budget t (a
+    # global t_max, B's above all, moves with the whole shape); scaling keeps t / t_max instead
+    same_connectivity = {"scales": deform["scales"], "same": "t", "on": "original",
                          "by": "vertex map", "support_tol": 1e-7}
     for pose in deform["poses"]["poses"]:
         shards["deformation", f"pose-{pose}"] = {"variant": {"type": "pose", "pose": pose},
@@ -34,7 +36,8 @@ def _robustness_shards():
     shards["deformation", "rigid"] = {"variant": {"type": "rigid", "seed": controls["seed"]},
                                       "mesh": controls["mesh"], "y": controls["y"], **same_connectivity}
     shards["deformation", "scaled"] = {"variant": {"type": "scale", "factor": controls["factor"]},
-                                       "mesh": controls["mesh"], "y": controls["y"], **same_connectivity}
+                                       "mesh": controls["mesh"], "y": controls["y"],
+                                       **same_connectivity, "same": "scale"}
     partial = ROB["partial"]
     sub = partial["submesh"]
     shards["partial", "submesh"] = {"variant": {"type": "submesh", "around": sub["around"], "rings": 2},
