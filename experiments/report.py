@@ -147,8 +147,8 @@ def c6():
     controls = deform[deform.variant.isin(["rigid", "scaled"])]
     near = deform[~deform.variant.isin(["rigid", "scaled"])]
     worst = near.groupby("variant").agg(rms=("rms_support", "max"), p95=("edge_distortion_p95", "max"))
-    text = (f"rigid motion and scaling (same t / t_max; t scales as an area, by the factor squared): "
-            f"max difference {controls.max_abs.max():.1e}; near-isometric: "
+    text = (f"rigid motion (same t) and scaling (same t / t_max; t scales as an area, by the factor "
+            f"squared): max difference {controls.max_abs.max():.1e}; near-isometric (same t): "
             + ", ".join(f"{v} (edge change p95 {r.p95:.1%}) RMS on the support {r.rms:.3f}"
                         for v, r in worst.iterrows()))
     if controls.max_abs.max() > EXACT:
@@ -161,23 +161,23 @@ def c8():
     if noise is None or tess is None:
         return None
     by_sigma = noise.groupby("sigma").rms_support.max()
-    by_size = tess.groupby("variant_n_vertices").rms_support.max()
-    calm = by_sigma[by_sigma <= NEAR].index
-    fine = by_size[by_size <= NEAR].index
+    by_size = tess.groupby("variant_n_vertices").agg(rms=("rms_support", "max"),
+                                                     offset=("centre_offset", "max")).iloc[::-1]
+    loud = by_sigma[by_sigma > NEAR].index
+    coarse = by_size[by_size.rms > NEAR]
     text = (f"noise (sigma / mean edge length {', '.join(f'{v:g}' for v in by_sigma.index)}; "
             f"{' and '.join(sorted(noise.direction.unique()))}; {noise.mesh.iloc[0]}): worst RMS on the "
-            "support "
-            + ", ".join(f"{v:.3f}" for v in by_sigma)
-            + (f" (below {NEAR:g} up to sigma {calm.max():g})" if len(calm) else f" (none below {NEAR:g})")
-            + ", max difference up "
-            f"to {noise.max_abs.max():.2f}; decimation of {tess.mesh.iloc[0]} "
-            f"({tess.n_vertices.iloc[0]} vertices) to " + ", ".join(str(n) for n in by_size.index[::-1])
-            + ": worst RMS on the support " + ", ".join(f"{v:.3f}" for v in by_size.iloc[::-1])
-            + (f" (below {NEAR:g} down to {fine.min()} vertices)" if len(fine) else f" (none below {NEAR:g})")
-            + ", max "
-            f"{tess.max_abs.max():.2f}")
+            "support " + ", ".join(f"{v:.3f}" for v in by_sigma)
+            + (f" (above {NEAR:g} at sigma {', '.join(f'{v:g}' for v in loud)})" if len(loud) else "")
+            + f", max difference up to {noise.max_abs.max():.2f}; decimation of {tess.mesh.iloc[0]} "
+            f"({tess.n_vertices.iloc[0]} vertices) to " + ", ".join(str(n) for n in by_size.index)
+            + ": worst RMS on the support " + ", ".join(f"{v:.3f}" for v in by_size.rms)
+            + (f" (above {NEAR:g} at " + ", ".join(f"{n} vertices, centre {r.offset:.2g} edges off y"
+                                                   for n, r in coarse.iterrows()) + ")"
+               if len(coarse) else "")
+            + f", max {tess.max_abs.max():.2f}")
     # robust: within NEAR everywhere; within twice that, reproduced with a difference
-    worst = max(by_sigma.max(), by_size.max())
+    worst = max(by_sigma.max(), by_size.rms.max())
     verdict = REPRODUCED if worst <= NEAR else (DIFFERENT if worst <= 2 * NEAR else NOT)
     return verdict, text, "robustness_noise.csv, robustness_tessellation.csv"
 
