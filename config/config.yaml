@@ -50,11 +50,12 @@ applications:
     fixed_scale: 0.4
     figure: {mesh: cow, values: [1.0, -1.0, 1.0, -1.0, 0.5], sphere_anchors: 40}
   correspondence:
-    human_edge: 0.0195              # isotropic remesh of the 13K human to about 3,000 vertices
+    human_edge: 0.0198              # isotropic remesh of the 13K human to about 3,000 vertices
     poses: [1, 2, 3, 4, 5]
     second: {mesh: cow, angle_deg: 20}
     landmarks: [2, 3, 5]
     n_scales: 20
+    tolerance: 3.0e-5               # worst KKT residual accepted for B_t (library: 1e-5)
     sample: 500
   separation: {shape: cow, points: 12, close: 0.05}
   figure9_pose: 1

@@ -211,8 +211,9 @@ properties:
             required: [mesh, angle_deg]
           landmarks: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
           n_scales: {type: integer, minimum: 2}
+          tolerance: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
           sample: {type: integer, minimum: 10, description: vertices evaluated per map}
-        required: [human_edge, poses, second, landmarks, n_scales, sample]
+        required: [human_edge, poses, second, landmarks, n_scales, tolerance, sample]
       separation:
         type: object
         properties:

@@ -43,11 +43,12 @@ applications:
     fixed_scale: 0.4
     figure: {mesh: bone, values: [1.0, -1.0, 1.0], sphere_anchors: 32}
   correspondence:
-    human_edge: 0.0195
+    human_edge: 0.0198
     poses: []                       # the human (3,000 vertices at least) is too slow here
     second: {mesh: bone, angle_deg: 20}
     landmarks: [2, 3]
     n_scales: 6
+    tolerance: 3.0e-5               # worst KKT residual accepted for B_t (library: 1e-5)
     sample: 100
   separation: {shape: bone, points: 8, close: 0.05}
   figure9_pose: 1

@@ -22,6 +22,7 @@ meshes = {name: load_saved_mesh(path)
 landmarks = json.loads(open(snakemake.input.landmarks).read())["landmarks"]  # noqa: F821
 descriptors = dict(zip(p.descriptor_keys, snakemake.input.descriptors, strict=True))  # noqa: F821
 k = p.landmarks
+SHORT = {"biharmonic": "B_t", "heat": "heat", "global-biharmonic": "G"}
 images, titles = [], []
 for source, target in p.pairs:
     S, T = meshes[source], meshes[target]
@@ -33,9 +34,9 @@ for source, target in p.pairs:
     view = {"view": entry.view, "up": entry.up} if entry else {}
     marks = landmarks[source][:k]
     images.append(render(S, f, size=(p.size, p.size), markers=marks, **view))
-    titles.append(f"{source}: f")
+    titles.append(f"{source} (source)")
     images.append(render(T, f, size=(p.size, p.size), markers=marks, **view))
-    titles.append(f"{target}: true map")
+    titles.append("true map")
     for kind in p.kinds:
         with np.load(descriptors[source, kind]) as a, np.load(descriptors[target, kind]) as b:
             per = len(a["times"])
@@ -46,5 +47,5 @@ for source, target in p.pairs:
         log.info("%s -> %s %s: %.1f%% of the target vertices exact", source, target, kind,
                  100 * np.mean(back == np.arange(T.n_vertices)))
         images.append(render(T, f[back], size=(p.size, p.size), markers=marks, **view))
-        titles.append(f"{kind}, {k} landmarks")
+        titles.append(SHORT[kind])
 figure_grid(images, titles, ncols=2 + len(p.kinds), path=snakemake.output[0])  # noqa: F821

@@ -83,6 +83,7 @@ rule app_descriptors:
         source=lambda w: APP_SOURCE[w.shape],
         n_scales=APP_CORR["n_scales"],
         solver=config["solver"],
+        tolerance=APP_CORR["tolerance"],
     threads: 1
     log:
         f"{LOGS}/app_descriptors/{{shape}}_{{descriptor}}.log",
