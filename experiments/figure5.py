@@ -43,9 +43,13 @@ for panel, mesh_path, ref_path, family_path in zip(snakemake.params.panels,  # n
     if "view" in panel:
         view["view"] = panel["view"]
     letter = LETTER[panel["kind"]]
-    images.append(render(shown, f, size=size, scale_to_max=False, markers=[y], **view))
+    # one legend and one set of isoline levels for the pair
+    levels = (min(f.min(), g["values"].min()), max(f.max(), g["values"].max()))
+    images.append(render(shown, f, size=size, scale_to_max=False, isoline_range=levels, markers=[y],
+                         **view))
     titles.append(f"{panel['experiment']}: {original.name}, {letter} at {panel['scale']:g} t_max")
-    images.append(render(variant, g["values"], size=size, scale_to_max=False, markers=[g["y"]], **view))
+    images.append(render(variant, g["values"], size=size, scale_to_max=False, isoline_range=levels,
+                         markers=[g["y"]], **view))
     titles.append(f"{panel['variant']}: RMS {row.rms_support:.3f}, max {row.max_abs:.2f}")
     log.info("%s %s: %d -> %d vertices, rms on the support %.3g, max %.3g", panel["experiment"],
              panel["variant"], original.n_vertices, variant.n_vertices, row.rms_support, row.max_abs)

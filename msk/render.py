@@ -72,7 +72,7 @@ def view_matrix(view, up: str = "z") -> np.ndarray:
 
 
 def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600), isolines: int = 10,
-           scale_to_max: bool = True, markers=None, ax=None, path=None,
+           isoline_range=None, scale_to_max: bool = True, markers=None, ax=None, path=None,
            title: str | None = None) -> np.ndarray:
     """Render ``mesh`` coloured by per-vertex ``values`` (or plain gray) to an RGB image.
 
@@ -92,6 +92,9 @@ def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600),
     isolines : int
         Number of white isolines, at levels ``lo + k (hi - lo) / (isolines + 1)`` for
         ``k = 1 .. isolines`` where [lo, hi] is the range of the finite values; 0 for none.
+    isoline_range : (lo, hi), optional
+        The [lo, hi] of the levels instead (in the values' units, after ``scale_to_max``), so that
+        several images of one figure share their isolines.
     scale_to_max : bool
         True: values are divided by their largest absolute value, so the legend spans dark blue
         (-max) to dark red (+max); a kernel scaled to max 1 keeps its values. False: values are
@@ -150,7 +153,10 @@ def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600),
     else:
         vp = np.einsum("pk,pk->p", b, v[F[f]])
         rgb = _legend_colors(vp) * shade[:, None]
-        alpha = _isoline_coverage(vp, f, v, F, to_bary, isolines)
+        finite = v[np.isfinite(v)]
+        lo, hi = (isoline_range if isoline_range is not None else
+                  (finite.min(), finite.max()) if finite.size else (0.0, 0.0))
+        alpha = _isoline_coverage(vp, f, v, F, to_bary, isolines, float(lo), float(hi))
         image[pixels] = rgb + alpha[:, None] * (1 - rgb)
 
     image = image.reshape(H, W, 3)
@@ -362,14 +368,14 @@ def _legend_colors(values: np.ndarray) -> np.ndarray:
 
 
 def _isoline_coverage(vp: np.ndarray, f: np.ndarray, v: np.ndarray, F: np.ndarray,
-                      to_bary: np.ndarray, isolines: int) -> np.ndarray:
+                      to_bary: np.ndarray, isolines: int, lo: float, hi: float) -> np.ndarray:
     """(p,) how much of each pixel an isoline covers, from its distance in pixels to the nearest
-    level: the value's distance to the level over the face's screen gradient of the value."""
-    finite = v[np.isfinite(v)]
-    step = (finite.max() - finite.min()) / (isolines + 1) if finite.size else 0.0
+    of the levels ``lo + k (hi - lo) / (isolines + 1)``: the value's distance to the level over the
+    face's screen gradient of the value."""
+    step = (hi - lo) / (isolines + 1)
     if not (isolines and step > 0):
         return np.zeros(len(vp))
-    first = finite.min() + step
+    first = lo + step
     d = np.stack([v[F[:, 1]] - v[F[:, 0]], v[F[:, 2]] - v[F[:, 0]]], axis=1)     # (m, 2)
     gradient = np.linalg.norm(np.einsum("mji,mj->mi", to_bary, d), axis=1)      # value / pixel
     k = np.clip(np.round((vp - first) / step), 0, isolines - 1)

@@ -234,6 +234,22 @@ def test_isolines_cross_a_vertical_line_once_per_level(sphere, n_levels):
         assert 0.8 < alpha[near].sum() < 2.0                            # about a pixel wide
 
 
+def test_an_isoline_range_sets_the_levels(sphere):
+    # levels of [0, 1] with 3 lines: z = 0.25, 0.5, 0.75, all on the upper half of the sphere
+    z = sphere.V[:, 2]
+    image = render(sphere, z, view=(0, 0), size=(SIZE, SIZE), isolines=3, isoline_range=(0.0, 1.0))
+    bare = render(sphere, z, view=(0, 0), size=(SIZE, SIZE), isolines=0)
+    (r0, c0), radius = disc(image)
+    column, bare_column = image[:, int(c0)], bare[:, int(c0)]
+    alpha = (column - bare_column).sum(axis=1) / np.maximum((1 - bare_column).sum(axis=1), 1e-9)
+    rows = np.arange(SIZE) + 0.5
+    on_line = alpha > 0.2
+    assert len(np.flatnonzero(np.diff(on_line.astype(int)) == 1)) == 3
+    heights = (r0 - rows[on_line]) / radius                     # z of the rows on a line
+    for level in (0.25, 0.5, 0.75):
+        assert np.abs(heights - level).min() < 0.02
+
+
 def test_no_isolines_when_asked_for_none(sphere):
     image = render(sphere, sphere.V[:, 2], view=(0, 0), size=(SIZE, SIZE), isolines=0)
     assert not (covered(image) & (image.min(axis=2) > 0.85)).any()
