@@ -6,12 +6,12 @@ One job per (shape, descriptor kind): columns ``i * s + j`` are landmark i at sc
 """
 
 import dataclasses
+import importlib
 import json
 import time
 
 import numpy as np
 
-import msk.kernel as msk_kernel
 from msk import certificate
 from msk.correspondence import descriptor_times, descriptors
 from msk.io import atomic_path
@@ -32,7 +32,8 @@ if kind == "biharmonic" and tolerance != certificate.TOLERANCE:
         cert = certificate.certify_problem(problem, f)
         return dataclasses.replace(cert, passed=bool(cert.worst <= tolerance))
 
-    msk_kernel.certify_problem = relaxed
+    # the module (msk.kernel is also the name of the function msk exports)
+    importlib.import_module("msk.kernel").certify_problem = relaxed
     log.warning("B_t kernels certified to a worst KKT residual of %g (library: %g)", tolerance,
                 certificate.TOLERANCE)
 start = time.perf_counter()
