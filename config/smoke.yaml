@@ -54,7 +54,7 @@ applications:
   figure9_pose: 1
 # --- timing (rules/timing.smk) ---
 table1:
-  series: [{shape: bunny, sizes: [400, 800, 1600]}, {shape: cow, sizes: [1600]}]
+  series: [{shape: bunny, sizes: [1000, 2000, 4300]}, {shape: cow, sizes: [1600]}]
   scales: [0.25, 0.00390625]
   whole_mesh_scales: [0.25]
   heat_t: [0.25, 0.00390625]

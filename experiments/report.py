@@ -302,6 +302,16 @@ def c11():
             + ("As in the paper's table: expm slows at LARGE t, the spectral sum at small t"
                if heat_as_paper else "The paper's heat pattern (expm slow at large t, spectral at "
                "small t) is not seen"))
+    other = cells[(cells["shape"] != first) & (cells.family == "P") & (cells.method == "clarabel")
+                  & ~cells.capped]
+    if len(other):      # the same solver on another shape: how much the mesh itself matters
+        o = other.sort_values(["vertices", "scale"]).iloc[-1]
+        near = mine[(mine.family == "P") & (mine.method == "clarabel") & (mine.scale == o.scale)
+                    & ~mine.capped]
+        if len(near):
+            b = near.iloc[(near.vertices - o.vertices).abs().argmin()]
+            text += (f". Whole-mesh P_t at t_max/{round(1 / o.scale)}: {o.seconds:.3g} s on {o['shape']} "
+                     f"({int(o.vertices)} vertices), {b.seconds:.3g} s on {first} ({int(b.vertices)})")
     if not linear:
         return NOT, text, "table1.md"
     return (REPRODUCED if heat_as_paper else DIFFERENT), text, "table1.md"
