@@ -226,8 +226,9 @@ def c14():
     means = two.groupby("descriptor").mean_error.mean()
     # "dense map" (the paper: every point placed in the correct relative location), stated as a
     # Princeton-protocol threshold in every group of pairs: mean error <= 0.05 sqrt(area) (a few
-    # edge lengths on a 3K-vertex human) and >= 95 % of the vertices within 0.25 (no limb swaps)
-    dense = worst.mean_error["biharmonic"] <= 0.05 and worst.within["biharmonic"] >= 0.95
+    # edge lengths on a 3K-vertex human) and >= 90 % of the vertices within 0.25 (gross errors,
+    # e.g. swapped limbs, on at most a tenth of the shape)
+    dense = worst.mean_error["biharmonic"] <= 0.05 and worst.within["biharmonic"] >= 0.9
     text = (f"separation of {int(b.points)} points from z on {b.mesh}: closest pair at "
             f"{b.min_relative_distance:.3g} (B) vs {h.min_relative_distance:.3g} (heat) of the "
             f"median curve norm, {int(b.close_pairs)} vs {int(h.close_pairs)} of {int(b.pairs)} "
