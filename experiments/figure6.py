@@ -56,7 +56,9 @@ table = pd.DataFrame(rows)
 write_table(table, snakemake.output.csv)  # noqa: F821
 summary = (table.groupby(["heat_t", "kernel"], sort=False)
            .agg(scale=("scale", "first"), support_area_fraction=("support_area_fraction", "first"),
-                max_drift=("max_drift", "first"), centroid_drift=("centroid_drift", "first"),
-                circularity=("circularity", "mean")).reset_index())
+                max_drift=("max_drift", "first"), centroid_drift=("centroid_drift", "first")))
+spread = table.pivot_table(index=["heat_t", "kernel"], columns="level", values="circularity")
+spread.columns = [f"circularity at {level:g} max" for level in spread.columns]
+summary = summary.join(spread).reset_index()
 write_table(summary, snakemake.output.summary, snakemake.output.md, floatfmt=".3g")  # noqa: F821
 figure_grid(images, titles, ncols=3, path=snakemake.output.figure)  # noqa: F821
