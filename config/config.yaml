@@ -55,7 +55,6 @@ applications:
     second: {mesh: cow, angle_deg: 20}
     landmarks: [2, 3, 5]
     n_scales: 20
-    tolerance: 3.0e-5               # worst KKT residual accepted for B_t (library: 1e-5)
     sample: 500
   separation: {shape: cow, points: 12, close: 0.05}
   figure9_pose: 1
@@ -68,11 +67,11 @@ table1:
   scales: [0.25, 0.0625, 0.015625, 0.00390625]
   whole_mesh_scales: [0.25, 0.00390625]
   heat_t: [0.25, 0.0625, 0.015625, 0.00390625]
-  centres: 3
+  centres: 2
   slow_centres: 1
   repeats: 3
   repeat_below_seconds: 1.0
-  cap_seconds: 30
+  cap_seconds: 20
   seed: 0
 # Figure 6 (C12): heat support = where H >= heat_threshold max H; P_t, B_t matched in support area
 figure6: {mesh: cow, y: 231, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,

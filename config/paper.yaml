@@ -57,7 +57,6 @@ applications:
     second: {mesh: cow, angle_deg: 20}
     landmarks: [2, 3, 5]
     n_scales: 20
-    tolerance: 3.0e-5               # worst KKT residual accepted for B_t (library: 1e-5)
     sample: 500
   separation: {shape: cow, points: 12, close: 0.05}
   figure9_pose: 1

@@ -24,6 +24,9 @@ properties:
     properties:
       size: {type: integer, minimum: 64, maximum: 4000, default: 400}
     default: {}
+  verdicts_baseline:
+    type: string
+    description: a committed claims.csv; the run fails if any claim's verdict is worse (CI, smoke)
   solver:
     type: string
     default: auto
@@ -211,9 +214,8 @@ properties:
             required: [mesh, angle_deg]
           landmarks: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
           n_scales: {type: integer, minimum: 2}
-          tolerance: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
           sample: {type: integer, minimum: 10, description: vertices evaluated per map}
-        required: [human_edge, poses, second, landmarks, n_scales, tolerance, sample]
+        required: [human_edge, poses, second, landmarks, n_scales, sample]
       separation:
         type: object
         properties:
@@ -265,5 +267,6 @@ properties:
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
-required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth, table1, figure6, bench_solvers, robustness, applications]
+required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth,
+           robustness, table1, figure6, bench_solvers, applications]
 additionalProperties: false

@@ -6,11 +6,13 @@ gallery: [cow, human-pose-1, patch]
 render:
   size: 160
 solver: auto
+# CI: fail if a claim's verdict is worse than in the committed report of the last default run
+verdicts_baseline: results/claims.csv
 centres: {cow: 1500, patch: 840, human-pose-1: 5000}
 figure1: {mesh: patch, y: 840, scales: [0.05, 1.0]}
-figure2: {n: 401, t: [0.1, 0.2]}
+figure2: {n: 2001, t: [0.1, 0.2]}  # C10 needs the fine path (401 nodes: 6e-3 stretching error)
 figure4: {meshes: [patch], scales: [0.1]}
-limits: {meshes: [patch], scales: [1.05], solver: clarabel}
+limits: {meshes: [patch], scales: [1.0, 1.05], solver: clarabel}
 solver_agreement: {mesh: patch, scales: [0.05], solvers: [clarabel, osqp]}
 support_growth: {mesh: patch, smallest: 0.01, largest: 0.1, steps: 4}
 # --- robustness (rules/robustness.smk) ---
@@ -48,7 +50,6 @@ applications:
     second: {mesh: bone, angle_deg: 20}
     landmarks: [2, 3]
     n_scales: 6
-    tolerance: 3.0e-5               # worst KKT residual accepted for B_t (library: 1e-5)
     sample: 100
   separation: {shape: bone, points: 8, close: 0.05}
   figure9_pose: 1

@@ -5,14 +5,11 @@ One job per (shape, descriptor kind): columns ``i * s + j`` are landmark i at sc
 (the source's farthest points, the same ids on the target).
 """
 
-import dataclasses
-import importlib
 import json
 import time
 
 import numpy as np
 
-from msk import certificate
 from msk.correspondence import descriptor_times, descriptors
 from msk.io import atomic_path
 from msk.workflow import load_saved_mesh, start_log
@@ -23,19 +20,6 @@ mesh = load_saved_mesh(snakemake.input.mesh)  # noqa: F821
 landmarks = json.loads(open(snakemake.input.landmarks).read())["landmarks"][  # noqa: F821
     snakemake.params.source]  # noqa: F821
 n_scales = snakemake.params.n_scales  # noqa: F821
-tolerance = snakemake.params.tolerance  # noqa: F821
-if kind == "biharmonic" and tolerance != certificate.TOLERANCE:
-    # Workaround until msk.kernel takes a tolerance: the whole-mesh fallback of a few B_t solves
-    # on the remeshed human stops at KKT residuals of 1.1e-5 to 1.7e-5 (Clarabel, plain and
-    # tight, and through cvxpy), just above the library's 1e-5; descriptors accept them.
-    def relaxed(problem, f):
-        cert = certificate.certify_problem(problem, f)
-        return dataclasses.replace(cert, passed=bool(cert.worst <= tolerance))
-
-    # the module (msk.kernel is also the name of the function msk exports)
-    importlib.import_module("msk.kernel").certify_problem = relaxed
-    log.warning("B_t kernels certified to a worst KKT residual of %g (library: %g)", tolerance,
-                certificate.TOLERANCE)
 start = time.perf_counter()
 D = descriptors(mesh, landmarks, kind=kind, n_scales=n_scales, normalise=False,
                 solver=snakemake.params.solver, n_jobs=snakemake.threads)  # noqa: F821

@@ -172,10 +172,36 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
         if cert.passed:
             return Kernel(sol.f, kind, problem.k, problem.t, scale, t_max, name,
                           problem.formulation, sol.seconds, cert, attempts)
+        polished = _polish(problem, sol.f)
+        if polished is not None:
+            f, cert, info = polished
+            attempts.append(info | {"worst_residual": cert.worst})
+            return Kernel(f, kind, problem.k, problem.t, scale, t_max, f"{name}+polish",
+                          problem.formulation, sol.seconds + info["seconds"], cert, attempts)
     raise SolverError(f"no solver certified {kind} at vertex {problem.k}, t = {problem.t:.6g}: "
                       + "; ".join(f"{a['solver']}{' (tight)' if a['tight'] else ''}: status "
                                   f"{a['status']}, worst KKT residual {a['worst_residual']:.2e}"
                                   for a in attempts))
+
+
+def _polish(problem: qp.Problem, f):
+    """Active-set steps from a near-solution ``f`` (its support and signs): exact to rounding.
+
+    An interior-point answer that misses the certificate narrowly has the right support up to a
+    few vertices; from there the active set needs two to five steps. Returns ``(f, certificate,
+    info)`` or None if ``f`` is not finite or the steps do not certify.
+    """
+    from msk import local
+
+    if not np.all(np.isfinite(f)):
+        return None
+    support = np.abs(f) > SUPPORT_TOL
+    support[problem.k] = True
+    polished, _, info = local.active_set(problem, support, np.sign(f), patience=5, max_iter=10)
+    if polished is None:
+        return None
+    cert = certify_problem(problem, polished)
+    return (polished, cert, info | {"method": "polish"}) if cert.passed else None
 
 
 def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:

@@ -1,25 +1,7 @@
 # Applications (Section 7): RBF interpolation (Figure 7, C13); correspondence by multiscale
 # descriptors, separation of points (Figures 8, 9, C14).
 
-APP = config["applications"]
-APP_CORR = APP["correspondence"]
-APP_DIR = f"{WORK}/applications"
-APP_KINDS = ["biharmonic", "heat", "global-biharmonic"]
-APP_SECOND = APP_CORR["second"]["mesh"]
-# (group, source, target): the true map is the vertex identity
-APP_PAIRS = [("human poses", "human", f"human-pose-{k}") for k in APP_CORR["poses"]] + [
-    (f"{APP_SECOND} bent", APP_SECOND, f"{APP_SECOND}-bent")]
-APP_SOURCE = {s: s for _, s, _ in APP_PAIRS} | {t: s for _, s, t in APP_PAIRS}
-APP_SHAPES = list(APP_SOURCE)
-APP_KEYS = [(shape, kind) for shape in APP_SHAPES for kind in APP_KINDS]
-
-
-def app_mesh(shape):
-    return f"{APP_DIR}/meshes/{shape}.npz"
-
-
-def app_descriptors(shape, kind):
-    return f"{APP_DIR}/descriptors/{shape}_{kind}.npz"
+include: "applications_shards.smk"
 
 
 PRODUCTS += [
@@ -48,6 +30,8 @@ rule interpolation:
     threads: 2
     log:
         f"{LOGS}/interpolation.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/interpolation.py"
 
@@ -65,6 +49,8 @@ rule app_meshes:
         pairs=[(s, t) for _, s, t in APP_PAIRS],
     log:
         f"{LOGS}/app_meshes.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/app_meshes.py"
 
@@ -83,10 +69,11 @@ rule app_descriptors:
         source=lambda w: APP_SOURCE[w.shape],
         n_scales=APP_CORR["n_scales"],
         solver=config["solver"],
-        tolerance=APP_CORR["tolerance"],
     threads: 1
     log:
         f"{LOGS}/app_descriptors/{{shape}}_{{descriptor}}.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/app_descriptors.py"
 
@@ -113,6 +100,8 @@ rule app_correspondence:
         seed=APP["seed"],
     log:
         f"{LOGS}/app_correspondence.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/app_correspondence.py"
 
@@ -137,6 +126,8 @@ rule figure8:
         size=config["render"]["size"],
     log:
         f"{LOGS}/figure8.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure8.py"
 
@@ -159,5 +150,7 @@ rule figure9:
         size=config["render"]["size"],
     log:
         f"{LOGS}/figure9.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure9.py"

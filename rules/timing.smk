@@ -28,6 +28,8 @@ rule table1_time:
         cfg=T1,
     log:
         f"{LOGS}/table1_time/{{shape}}_{{n}}.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/table1_time.py"
 
@@ -46,6 +48,8 @@ rule table1_gather:
         cap=T1["cap_seconds"],
     log:
         f"{LOGS}/table1_gather.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/table1_gather.py"
 
@@ -64,6 +68,8 @@ rule figure6:
         size=config["render"]["size"],
     log:
         f"{LOGS}/figure6.log",
+    conda:
+        "../envs/msk.yaml"
     script:
         "../experiments/figure6.py"
 
@@ -78,6 +84,8 @@ rule bench_solvers:
         python=sys.executable,
     log:
         f"{LOGS}/bench_solvers.log",
+    conda:
+        "../envs/msk.yaml"
     shell:
         "{params.python} benchmarks/bench_solvers.py --out {params.out} --results {output.csv} "
         "--results-md {output.md} > {log} 2>&1"
