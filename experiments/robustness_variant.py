@@ -9,7 +9,6 @@ import numpy as np
 import pandas as pd
 
 from msk import variants
-from msk.errors import MeshError
 from msk.robustness import save_family, support_outside, variant_family
 from msk.workflow import load_kernel, load_saved_mesh, start_log, write_table
 
@@ -26,15 +25,8 @@ def make_variant():
     if kind == "noise":
         return variants.noisy(original, spec["sigma"], seed=spec["seed"], direction=spec["direction"])
     if kind == "decimate":
-        # fast_simplification sometimes leaves two faces on the same vertices: another face
-        # order (seed) gives another, valid, decimation; the seed used is in the description
-        for seed in range(spec["seed"], spec["seed"] + 5):
-            try:
-                return variants.decimated(original, spec["n_vertices"], seed=seed)
-            except MeshError as exc:
-                log.warning("%s", exc)
-        raise MeshError(f"{original.name}: no valid decimation to {spec['n_vertices']} vertices "
-                        f"with seeds {spec['seed']} to {spec['seed'] + 4}")
+        seeds = range(spec["seed"], spec["seed"] + 5)
+        return variants.first_valid_decimation(original, spec["n_vertices"], seeds)
     if kind == "pose":
         return variants.human_pose(spec["pose"])
     if kind == "bend":

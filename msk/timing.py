@@ -16,7 +16,6 @@ from collections.abc import Callable
 import numpy as np
 
 from msk import variants
-from msk.errors import MeshError
 from msk.mesh import Mesh
 
 DECIMATION_SEEDS = (None, 0, 1, 2)   # face orders tried when a decimation is not a valid mesh
@@ -94,7 +93,7 @@ def resized(mesh: Mesh, n: int) -> Mesh:
     if abs(mesh.n_vertices - n) <= 0.01 * n:
         return mesh
     if n < mesh.n_vertices:
-        return _decimated(mesh, n)
+        return variants.first_valid_decimation(mesh, n, DECIMATION_SEEDS).mesh
     finer = variants.subdivided(mesh, n).mesh
     if abs(finer.n_vertices - n) <= 0.01 * n:
         return finer
@@ -103,18 +102,7 @@ def resized(mesh: Mesh, n: int) -> Mesh:
     coarse = float(n)
     for _ in range(rounds):
         coarse = (coarse + 3 * chi) / 4
-    finer = _decimated(mesh, int(round(coarse)))
+    finer = variants.first_valid_decimation(mesh, int(round(coarse)), DECIMATION_SEEDS).mesh
     for _ in range(rounds):
         finer = variants.subdivided(finer, finer.n_vertices + 1).mesh
     return finer
-
-
-def _decimated(mesh: Mesh, n: int) -> Mesh:
-    errors = []
-    for seed in DECIMATION_SEEDS:
-        try:
-            return variants.decimated(mesh, n, seed=seed).mesh
-        except MeshError as exc:
-            errors.append(str(exc))
-    raise MeshError(f"{mesh.name}: no decimation to {n} vertices is a valid mesh (seeds "
-                    f"{DECIMATION_SEEDS}): {errors[-1]}")

@@ -296,6 +296,27 @@ def decimated(mesh: Mesh, n_vertices: int, *, seed=None) -> Variant:
     return Variant(coarse, vertex_map, what, fine_to_coarse=fine_to_coarse)
 
 
+def first_valid_decimation(mesh: Mesh, n_vertices: int, seeds) -> Variant:
+    """:func:`decimated` with the first of ``seeds`` whose result is a valid mesh.
+
+    fast_simplification sometimes leaves two faces on the same corners; another face order (seed)
+    gives another decimation. The seed used is in the variant's description.
+
+    Raises
+    ------
+    MeshError
+        If no seed gives a valid mesh (the message has the last reason).
+    """
+    errors = []
+    for seed in seeds:
+        try:
+            return decimated(mesh, n_vertices, seed=seed)
+        except MeshError as exc:
+            errors.append(str(exc))
+    raise MeshError(f"{mesh.name}: no decimation to {n_vertices} vertices is a valid mesh (seeds "
+                    f"{list(seeds)}): {errors[-1] if errors else 'no seed given'}")
+
+
 def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint") -> Variant:
     """Uniform subdivision (pymeshlab) repeated until the mesh has at least
     ``n_vertices_at_least`` vertices; each round splits every triangle into four, adding one vertex

@@ -318,3 +318,11 @@ def test_compare_identical_and_hand_computed():
     assert abs(got["rms_support"] - np.sqrt(0.125)) < 1e-15  # union {0, 1}: sqrt(0.25 / 2)
     assert same["rms_support"] == 0
     assert abs(got["correlation"] - 0.625 / np.sqrt(0.6875 * 0.75)) < 1e-12
+
+
+def test_first_valid_decimation_takes_the_first_seed_that_gives_a_valid_mesh():
+    cow = msk.load_mesh("cow")
+    first = mv.first_valid_decimation(cow, 1000, [7, 8])
+    assert np.array_equal(first.mesh.V, mv.decimated(cow, 1000, seed=7).mesh.V)
+    with pytest.raises(msk.MeshError, match="no seed given"):
+        mv.first_valid_decimation(cow, 1000, [])
