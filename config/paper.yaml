@@ -1,5 +1,6 @@
-# Paper-scale run. For now the same experiments and sizes as config.yaml: the Table 1 sizes (up to 53K)
-# and the 50K-to-5K decimation sweep belong here once their rules exist (issues 5 and 7).
+# Paper-scale run (make paper): the kernel figures as in config.yaml; Table 1 up to 53K vertices and the
+# human at 53K, the 50K-to-5K decimation sweep, the full 13K human for the correspondence, and the solver
+# benchmark of issue 4. Its outputs go to the same results/ and paper_figures/ as the default run.
 results: results
 figures: paper_figures
 work: work
