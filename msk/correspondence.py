@@ -72,8 +72,8 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         (the largest over the landmarks), where B_t is a spike at z either way. ``H_t(x, z)``
         of the unit-area mesh by the spectral method, eigenpairs computed once per mesh: t =
         0.001 needs about 1,100 of them whatever the mesh size, 4 minutes by eigsh on 3,000
-        vertices, so meshes of at most ``DENSE_EIGEN_MAX_VERTICES`` (3,000) vertices take all n
-        pairs by the dense solver instead (18 to 50 s at 3,000). ``G(x, z) / G(z, z)``.
+        vertices, so meshes of at most ``msk.spectral.DENSE_EIGEN_MAX_VERTICES`` (3,000) vertices
+        take all n pairs by the dense solver instead (18 to 50 s at 3,000). ``G(x, z) / G(z, z)``.
     n_scales : int
         Scales per landmark (not used by "global-biharmonic", which has one).
     normalise : bool, optional
@@ -92,20 +92,13 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         mesh for the heat kernel.
     """
     from msk.kernel import kernels, t_min, tmax
-    from msk.spectral import (
-        DENSE_EIGEN_MAX_VERTICES,
-        global_biharmonic_kernel,
-        heat_kernel_family,
-        laplace_eigenpairs,
-    )
+    from msk.spectral import global_biharmonic_kernel, heat_kernel_family
 
     times = descriptor_times(kind, n_scales)
     landmarks = check_vertices(mesh, landmarks, "landmark").tolist()
     if kind == "global-biharmonic":
         D = np.column_stack([global_biharmonic_kernel(mesh, z).limit for z in landmarks])
     elif kind == "heat":
-        if mesh.n_vertices <= DENSE_EIGEN_MAX_VERTICES:
-            laplace_eigenpairs(mesh, mesh.n_vertices)
         D = np.column_stack([h.values for z in landmarks
                              for h in heat_kernel_family(mesh, z, times, method="spectral")])
     else:

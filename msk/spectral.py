@@ -416,13 +416,17 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
 
 
 def _eigenpairs_for(domain, n: int, lam_needed: float) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenpairs up to one above ``lam_needed`` (or all n): k doubles, or jumps by Weyl's law."""
+    """Eigenpairs up to one above ``lam_needed`` (or all n): k doubles, or jumps by Weyl's law;
+    straight to all n by the dense solver when more than n / 4 are needed and n is small enough
+    (eigsh for 1,100 pairs of 3,000 vertices takes minutes, the dense solver 18 to 50 s)."""
     cached = _cache(domain).get("eigenpairs")
     k = min(n, max(_EIGSH_START, len(cached[0]) if cached else 0))
     lam, phi = laplace_eigenpairs(domain, k)
     while lam[-1] <= lam_needed and k < n:
         # Weyl's law: lambda_k grows linearly in k on a surface (faster on a curve)
         k = min(n, max(2 * k, math.ceil(1.2 * k * lam_needed / max(lam[-1], 1e-12))))
+        if k > n // 4 and n <= DENSE_EIGEN_MAX_VERTICES:
+            k = n
         lam, phi = laplace_eigenpairs(domain, k)
     return lam, phi
 
