@@ -217,3 +217,21 @@ def test_family_in_worker_processes_after_a_solve_in_the_parent(cow_part):
                          n_jobs=2, progress=False)
     assert np.abs(family[0][0].values - single.values).max() <= 1e-9
     assert [len(row) for row in family] == [2, 2]
+
+
+@pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
+def test_a_near_solution_is_polished_to_the_certified_kernel(cow_part, kind):
+    from msk import qp
+    from msk.certificate import certify_problem
+    from msk.kernel import _polish
+
+    exact = kernel(cow_part, 40, kind, scale=0.05, solver="clarabel")
+    problem = qp.Problem(cow_part.laplacian, np.asarray(cow_part.vertex_areas), 40, exact.t,
+                         zero_mean=kind == "biharmonic", formulation=exact.formulation)
+    # an answer 1e-3 off on its support fails the certificate; the polish recovers the kernel
+    rough = exact.values * (1 + 1e-3 * np.random.default_rng(0).standard_normal(len(exact.values)))
+    rough[40] = 1.0
+    assert not certify_problem(problem, rough).passed
+    f, cert, _ = _polish(problem, rough)
+    assert cert.passed
+    assert np.abs(f - exact.values).max() <= 1e-6
