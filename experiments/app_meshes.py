@@ -14,35 +14,19 @@ import pandas as pd
 
 import msk
 from msk import variants
-from msk.mesh import Mesh, compact
+from msk.mesh import Mesh
 from msk.workflow import save_mesh, start_log, write_json, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821
 out = dict(zip(snakemake.params.names, snakemake.output.meshes, strict=True))  # noqa: F821
 
-
-def remeshed(mesh: Mesh, edge: float) -> Mesh:
-    """Isotropic explicit remeshing (pymeshlab, 5 iterations) to edge ``edge`` sqrt(area).
-
-    No feature edges (``featuredeg=180``): with pymeshlab's default of 30 degrees the creases of
-    the human's fine parts keep their short edges, leaving 800 of 3,000 vertices with under 5 % of
-    the mean vertex area, and B_t solves on its poses that no solver certifies.
-    """
-    import pymeshlab
-
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F))
-    ms.meshing_isotropic_explicit_remeshing(
-        targetlen=pymeshlab.PureValue(edge * np.sqrt(mesh.area)), iterations=5, featuredeg=180)
-    V, F, _ = compact(ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix())
-    return Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}")
-
-
 rows, landmarks, meshes = [], {}, {}
 if cfg["poses"]:
     rest = msk.load_mesh("human")
-    source = rest if cfg["human_edge"] is None else remeshed(rest, cfg["human_edge"])
+    source = rest
+    if cfg["human_edge"] is not None:   # an edge length in units of sqrt(area)
+        source = variants.remeshed(rest, target_edge=cfg["human_edge"] * np.sqrt(rest.area)).mesh
     meshes["human"] = source
 for k in cfg["poses"]:
     posed = msk.load_mesh(f"human-pose-{k}")

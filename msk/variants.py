@@ -7,7 +7,8 @@ original and a description. Random variants take a ``seed`` and are deterministi
 - same connectivity (``vertex_map`` is the identity): :func:`noisy`, :func:`rigid`,
   :func:`scaled`, :func:`bent`, :func:`human_pose`;
 - new connectivity: :func:`decimated` (fast_simplification), :func:`subdivided` (pymeshlab,
-  midpoint), :func:`plane_cut` (pymeshlab planar section, optionally isotropic remeshing),
+  midpoint or butterfly), :func:`remeshed` (pymeshlab isotropic remeshing, to a size or an edge
+  length), :func:`plane_cut` (pymeshlab planar section, optionally remeshed),
   :func:`submesh_around` (the exact vertex-sharing part).
 
 Functions move between a mesh and its variant with :func:`transfer` (through the vertex map where
@@ -361,6 +362,78 @@ def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint"
                    f"subdivided: {rounds} rounds of {scheme} subdivision to {len(V)} vertices")
 
 
+def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | None = None,
+             iterations: int = 5, feature_deg: float = 180.0) -> Variant:
+    """Isotropic explicit remeshing (pymeshlab ``meshing_isotropic_explicit_remeshing``): the same
+    surface tessellated by near-equilateral triangles, to about ``n_vertices`` vertices or to edge
+    length ``target_edge``.
+
+    Unlike quadric decimation, which leaves slivers (on the bunny brought to 53K vertices, faces
+    of 0.2 % of the mean area), the triangles stay well shaped at every size.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    n_vertices : int, optional
+        Size wanted: the edge length starts at ``sqrt(2 A / (sqrt(3) n))`` (equilateral triangles,
+        two faces per vertex) and is corrected by the size obtained (the count is not smooth in
+        the edge length: a few % of noise), up to 6 remeshings, until the result is within 1 % of
+        ``n_vertices`` (else the closest is kept).
+    target_edge : float, optional
+        Edge length in the units of the positions (instead of ``n_vertices``).
+    iterations : int
+        pymeshlab's remeshing iterations.
+    feature_deg : float
+        Dihedral angle (degrees) above which an edge is kept as a crease. 180 keeps none, which is
+        what a smooth scan needs: at pymeshlab's default of 30 the human's creases keep their short
+        edges, and B_t solves on its poses fail their certificate.
+
+    Returns
+    -------
+    Variant
+        ``vertex_map`` is None (no vertex is kept: use :func:`transfer` by closest point).
+
+    Raises
+    ------
+    ValueError
+        Unless exactly one of ``n_vertices`` (>= 4) and ``target_edge`` (> 0) is given.
+    """
+    import pymeshlab
+
+    if (n_vertices is None) == (target_edge is None):
+        raise ValueError("give exactly one of n_vertices and target_edge")
+    if n_vertices is not None and n_vertices < 4:
+        raise ValueError(f"a mesh needs at least 4 vertices, asked {n_vertices}")
+    if target_edge is not None and not target_edge > 0:
+        raise ValueError(f"target_edge must be > 0, got {target_edge}")
+
+    def remesh(edge: float) -> tuple[np.ndarray, np.ndarray]:
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F))
+        ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PureValue(edge),
+                                                iterations=iterations, featuredeg=feature_deg)
+        V, F, _ = compact(ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix())
+        return V, F
+
+    if target_edge is not None:
+        edge = float(target_edge)
+        V, F = remesh(edge)
+    else:
+        edge = np.sqrt(2 * mesh.area / (np.sqrt(3) * n_vertices))
+        best = None
+        for _ in range(6):
+            V, F = remesh(edge)
+            if best is None or abs(len(V) - n_vertices) < abs(len(best[0]) - n_vertices):
+                best = (V, F, edge)
+            if abs(len(V) - n_vertices) <= 0.01 * n_vertices:
+                break
+            edge *= np.sqrt(len(V) / n_vertices)
+        V, F, edge = best
+    return Variant(Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}"), None,
+                   f"remeshed: isotropic remeshing ({iterations} iterations) to edge length "
+                   f"{edge:.4g}, {len(V)} vertices")
+
+
 def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", remesh: bool = False,
               target_edge: float | None = None) -> Variant:
     """The part of the mesh on one side of the plane ``normal . x = offset`` (pymeshlab).
@@ -380,8 +453,8 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
     keep : "positive" or "negative"
         The side ``normal . x >= offset`` or ``<= offset``.
     remesh : bool
-        Remesh the part isotropically (10 iterations) to edge length ``target_edge`` (default
-        ``mesh.mean_edge_length``; units of the positions).
+        Remesh the part (:func:`remeshed`, 10 iterations, creases above 30 degrees kept) to edge
+        length ``target_edge`` (default ``mesh.mean_edge_length``; units of the positions).
 
     Returns
     -------
@@ -435,12 +508,11 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
         valid[valid] = (mesh.V[origin[valid]] == V[valid]).all(axis=1)
         return Variant(Mesh(V, F, name=f"{mesh.name}-cut"), np.where(valid, origin, -1), what)
     target_edge = mesh.mean_edge_length if target_edge is None else float(target_edge)
-    ms.set_current_mesh(layer)
-    ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PureValue(target_edge))
-    out = ms.current_mesh()
-    V, F, _ = compact(out.vertex_matrix(), out.face_matrix())
-    return Variant(Mesh(V, F, name=f"{mesh.name}-cut-remeshed"), None,
-                   f"{what}, isotropic remeshing to edge length {target_edge:.4g}")
+    # pymeshlab's defaults: 10 iterations, creases kept above 30 degrees
+    fine = remeshed(Mesh(V, F, name=f"{mesh.name}-cut"), target_edge=target_edge, iterations=10,
+                    feature_deg=30.0)
+    return Variant(Mesh(fine.mesh.V, fine.mesh.F, name=f"{mesh.name}-cut-remeshed"), None,
+                   f"{what}, {fine.description}")
 
 
 def submesh_around(mesh: Mesh, vertices, rings: int) -> Variant:

@@ -326,3 +326,28 @@ def test_first_valid_decimation_takes_the_first_seed_that_gives_a_valid_mesh():
     assert np.array_equal(first.mesh.V, mv.decimated(cow, 1000, seed=7).mesh.V)
     with pytest.raises(msk.MeshError, match="no seed given"):
         mv.first_valid_decimation(cow, 1000, [])
+
+
+def test_remeshed_reaches_the_size_with_near_equilateral_triangles():
+    cow = msk.load_mesh("cow")
+    n = 2000
+    out = mv.remeshed(cow, n)
+    mesh = out.mesh
+    assert abs(mesh.n_vertices - n) <= 0.01 * n and mesh.is_closed and out.vertex_map is None
+    # equilateral triangles, two per vertex: area = n * sqrt(3) / 2 * edge^2
+    assert mesh.mean_edge_length == pytest.approx(np.sqrt(2 * mesh.area / (np.sqrt(3) * n)), rel=0.05)
+    # well shaped where quadric decimation to the same size leaves slivers: the 1st percentile
+    # of each face's smallest angle (60 degrees in an equilateral triangle)
+    def smallest_angles(m):
+        edges = [m.V[m.F[:, (i + 1) % 3]] - m.V[m.F[:, i]] for i in range(3)]
+        cosines = [-(a * b).sum(1) / np.linalg.norm(a, axis=1) / np.linalg.norm(b, axis=1)
+                   for a, b in zip(edges, edges[1:] + edges[:1])]
+        return np.degrees(np.arccos(np.clip(np.max(cosines, axis=0), -1, 1)))
+    assert np.percentile(smallest_angles(mesh), 1) > 20
+    assert np.percentile(smallest_angles(mv.decimated(cow, n, seed=0).mesh), 1) < 10
+    by_edge = mv.remeshed(cow, target_edge=2 * cow.mean_edge_length)
+    assert by_edge.mesh.mean_edge_length == pytest.approx(2 * cow.mean_edge_length, rel=0.1)
+    with pytest.raises(ValueError, match="exactly one"):
+        mv.remeshed(cow, n, target_edge=0.1)
+    with pytest.raises(ValueError, match="target_edge must be > 0"):
+        mv.remeshed(cow, target_edge=-1.0)
