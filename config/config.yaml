@@ -59,9 +59,10 @@ applications:
   separation: {shape: cow, points: 12, close: 0.05}
   figure9_pose: 1
 # --- timing (rules/timing.smk) ---
-# Table 1: one job per mesh (shape: target vertex counts; decimated below, subdivided above the
-# shape's own size). Kernels at scales t/t_max, heat at t on unit area; calls over cap_seconds are
-# recorded as "> cap". The whole-mesh QP (12-54 s per kernel at 28K) is timed at two scales here.
+# Table 1: one job per mesh (shape: target vertex counts; isotropically remeshed to each size, or
+# the shape itself / its midpoint subdivision where within 1 %). Kernels at scales t/t_max, heat
+# at t on unit area; calls over cap_seconds are recorded as "> cap". The whole-mesh QP (12-54 s
+# per kernel at 28K) is timed at two scales here.
 table1:
   series: [{shape: bunny, sizes: [2000, 4300, 8000, 16000]}, {shape: human, sizes: [8000, 13380]}]
   scales: [0.25, 0.0625, 0.015625, 0.00390625]

@@ -1,12 +1,13 @@
 """Rule table1_time: every Table 1 method on one mesh, in this one process (one job per mesh).
 
-The mesh is one shape brought to about ``n`` vertices (:func:`msk.timing.resized`): decimated
-below its own size, subdivided (then decimated) above it. On it, for t = t_max/4 ... t_max/256,
-P_t and B_t by ``solver="auto"``, ``"clarabel"`` and ``"cvxpy:CLARABEL"`` (the whole-mesh QP),
-and the heat kernel of the unit-area mesh at t = 1/4 ... 1/256 by the matrix exponential and by
-the spectral sum. The Laplacian, the areas and the adjacency are built before any timing (the
-paper does not time the Laplacian either); t_max of B_t is computed once per centre and timed on
-its own (method ``tmax``).
+The mesh is one shape brought to about ``n`` vertices (:func:`msk.timing.resized`): the shape
+itself or its midpoint subdivision where that is within 1 % of ``n``, else its isotropic
+remeshing (well-shaped triangles at every size, so the series varies the size, not the shape).
+On it, for t = t_max/4 ... t_max/256, P_t and B_t by ``solver="auto"``, ``"clarabel"`` and
+``"cvxpy:CLARABEL"`` (the whole-mesh QP), and the heat kernel of the unit-area mesh at t = 1/4 ...
+1/256 by the matrix exponential and by the spectral sum. The Laplacian, the areas and the
+adjacency are built before any timing (the paper does not time the Laplacian either); t_max of
+B_t is computed once per centre and timed on its own (method ``tmax``).
 
 Every call runs in a forked child of this process (:func:`msk.timing.timed_call`), timed inside
 it, and is killed at the cap (``cap_seconds``): it is then recorded with status ``over cap`` like

@@ -13,12 +13,8 @@ import multiprocessing
 import time
 from collections.abc import Callable
 
-import numpy as np
-
 from msk import variants
 from msk.mesh import Mesh
-
-DECIMATION_SEEDS = (None, 0, 1, 2)   # face orders tried when a decimation is not a valid mesh
 
 
 def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict | None]:
@@ -70,39 +66,26 @@ def timed_call(fn: Callable[[], dict], cap: float) -> tuple[float | None, dict |
 
 
 def resized(mesh: Mesh, n: int) -> Mesh:
-    """``mesh`` brought to about ``n`` vertices (within 1 % for a closed mesh; a boundary, whose
-    edges split without the interior's count, leaves a few % fewer).
+    """``mesh`` brought to about ``n`` vertices (within 1 % where remeshing can reach it).
 
-    The mesh itself if it is within 1 % of ``n``; below its size, quadric decimation to ``n``
-    (:func:`msk.variants.decimated`); above it, decimation to about ``n / 4^r`` followed by r
-    rounds of midpoint subdivision (:func:`msk.variants.subdivided`; a round maps a closed mesh of
-    v vertices and Euler characteristic chi to 4 v - 3 chi), or the plain subdivision when that is
-    within 1 % of ``n``. (Decimating a subdivided mesh is avoided: the collapses of its flat
-    midpoint quads leave zero-area faces.) Each decimation tries the face orders of
-    :data:`DECIMATION_SEEDS` until one gives a valid mesh.
+    The mesh itself if it is within 1 % of ``n``; its midpoint subdivision (the same triangles,
+    each split into four) if that is within 1 % of ``n``; otherwise its isotropic remeshing to
+    ``n`` vertices (:func:`msk.variants.remeshed`). Quadric decimation is not used: it leaves
+    slivers that change the conditioning the solvers see (on the bunny at 53K vertices, the
+    largest ``(W^-1 L)_ii`` was 500 times the remeshed mesh's), so a timing series of decimated
+    meshes measures their shape as much as their size.
 
     Raises
     ------
     ValueError
         If ``n`` < 4.
-    MeshError
-        If no decimation is a valid mesh.
     """
     if n < 4:
         raise ValueError(f"a mesh needs at least 4 vertices, asked {n}")
     if abs(mesh.n_vertices - n) <= 0.01 * n:
         return mesh
-    if n < mesh.n_vertices:
-        return variants.first_valid_decimation(mesh, n, DECIMATION_SEEDS).mesh
-    finer = variants.subdivided(mesh, n).mesh
-    if abs(finer.n_vertices - n) <= 0.01 * n:
-        return finer
-    rounds = int(np.ceil(np.log(n / mesh.n_vertices) / np.log(4)))
-    chi = mesh.n_vertices - len(mesh.edges) + mesh.n_faces
-    coarse = float(n)
-    for _ in range(rounds):
-        coarse = (coarse + 3 * chi) / 4
-    finer = variants.first_valid_decimation(mesh, int(round(coarse)), DECIMATION_SEEDS).mesh
-    for _ in range(rounds):
-        finer = variants.subdivided(finer, finer.n_vertices + 1).mesh
-    return finer
+    if n > mesh.n_vertices:
+        finer = variants.subdivided(mesh, n).mesh
+        if abs(finer.n_vertices - n) <= 0.01 * n:
+            return finer
+    return variants.remeshed(mesh, n).mesh

@@ -45,15 +45,14 @@ def test_timed_call_stops_at_the_cap_and_reports_errors():
         timed_call(dict, cap=0)
 
 
-def test_resized_decimates_and_subdivides_to_the_size():
+def test_resized_subdivides_or_remeshes_to_the_size():
     cow = msk.load_mesh("cow")
     assert resized(cow, cow.n_vertices) is cow
-    small = resized(cow, 1000)
-    assert abs(small.n_vertices - 1000) <= 10
     patch = msk.patch()                            # 41 x 41 grid -> 81 x 81 after one round
     fine = resized(patch, 81 * 81)
     assert fine.n_vertices == 81 * 81 and fine.area == pytest.approx(patch.area, rel=1e-12)
-    mid = resized(patch, 5000)                     # a boundary: a few % short
-    assert 0.95 * 5000 <= mid.n_vertices <= 5000
-    up = resized(cow, 11000)                       # closed: decimated to 2752, then 4 v - 6
-    assert abs(up.n_vertices - 11000) <= 110 and up.n_vertices % 2 == 0
+    # below and above: remeshed, within 1 %; the coarser, the more of the horns and hooves is cut
+    for n, area_tolerance in ((1000, 0.1), (11000, 0.03)):
+        other = resized(cow, n)
+        assert abs(other.n_vertices - n) <= 0.01 * n and other.is_closed
+        assert other.area == pytest.approx(cow.area, rel=area_tolerance)
