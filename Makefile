@@ -19,7 +19,7 @@ reproduce: $(VENV)/.installed   ## the reproduction workflow, default config, th
 	$(BIN)/snakemake --cores 2 --report results/report.html --report-after-run
 
 paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml), then its HTML report
-	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml --report results/report.html --report-after-run
+	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml --report results/paper/report.html --report-after-run
 
 smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke), and its HTML report
 	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run

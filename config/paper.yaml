@@ -1,9 +1,12 @@
 # Paper-scale run (make paper): the kernel figures as in config.yaml; Table 1 up to 53K vertices and the
-# human at 53K, the 50K-to-5K decimation sweep, the full 13K human for the correspondence, and the solver
-# benchmark of issue 4. Its outputs go to the same results/ and paper_figures/ as the default run.
-results: results
-figures: paper_figures
-work: work
+# human at 53K, and the 50K-to-5K decimation sweep. Its outputs go to results/paper/ and
+# paper_figures/paper/ (its own provenance and report), beside the default run's.
+# Not in it, to keep it within 2 hours on 2 cores: the correspondence on the full 13K human (set
+# applications.correspondence.human_edge: null; B_t descriptors on 6 meshes of 13K vertices) and issue
+# 4's solver benchmark (about 30 min; --config bench_solvers=true).
+results: results/paper
+figures: paper_figures/paper
+work: work/paper
 gallery: [bunny, bunny10k, cow, bone, airplane, human, human-pose-1, human-pose-2, human-pose-3,
           human-pose-4, human-pose-5, sphere, torus, patch]
 render:
@@ -53,7 +56,7 @@ applications:
     fixed_scale: 0.4
     figure: {mesh: cow, values: [1.0, -1.0, 1.0, -1.0, 0.5], sphere_anchors: 40}
   correspondence:
-    human_edge: null                # the full 13,380-vertex human and its poses
+    human_edge: 0.0198              # as config.yaml: the human remeshed to about 3,000 vertices
     poses: [1, 2, 3, 4, 5]
     second: {mesh: cow, angle_deg: 20}
     landmarks: [2, 3, 5]
@@ -77,4 +80,4 @@ table1:
   seed: 0
 figure6: {mesh: human, y: 10764, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
-bench_solvers: true
+bench_solvers: false
