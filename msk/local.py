@@ -79,13 +79,13 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     if region.sum() > LARGE * problem.n:
         return None
     attempts = []
-    f, visited, info = active_set(problem, region, signs)
+    f, last, info = active_set(problem, region, signs)
     cert = certify_problem(problem, f) if f is not None else None
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     method = "active-set"
     if cert is None or not cert.passed:
         method = "working-set"
-        f, cert, info = working_set(mesh, problem, region | visited)
+        f, cert, info = working_set(mesh, problem, region | last)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
         return None
@@ -140,14 +140,15 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     Returns
     -------
     f : (n,) float64 at the fixed point, or None if there was none
-    visited : (n,) bool, union of the supports tried (a region for :func:`working_set`)
+    last : (n,) bool, the last support tried (with the start, a region for :func:`working_set`;
+        not the union of all supports tried: on B_t at t_max/64 on a 16K bunny the chaotic first
+        phase visits 10K vertices, around a support of 2.6K)
     info : dict of method, iterations, support size, seconds
     """
     begin = time.perf_counter()
     L, w, k, n = problem.L, problem.w, problem.k, problem.n
     exact = problem.formulation == "exact"
     active = region.copy()
-    visited = region.copy()
     s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
     best, stalled, seen = np.inf, 0, set()
     f = None
@@ -163,12 +164,11 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         add = _additions(L, g, lam, mu, exact, active)
         changes = int((active & ~keep).sum() + add.sum())
         if changes == 0:
-            return f, visited, _info("active-set", iteration, active, begin)
+            return f, active, _info("active-set", iteration, active, begin)
         if exact:
             s = np.where(add, -np.sign(g + mu), s)
         active = keep | add
         s = np.where(active, s, 0.0)
-        visited |= active
         key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes())
         if key in seen:
             break
@@ -178,7 +178,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
             first = time.perf_counter() - begin
         if stalled >= patience or time.perf_counter() - begin > budget * first:
             break
-    return None, visited, _info("active-set", iteration, active, begin) | {"converged": False}
+    return None, active, _info("active-set", iteration, active, begin) | {"converged": False}
 
 
 def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):

@@ -82,6 +82,21 @@ def test_working_set_grows_a_region_too_small(meshes):
     assert info["part_vertices"] < mesh.n_vertices / 2
 
 
+def test_a_stopped_active_set_hands_its_last_support_to_the_working_set(meshes):
+    """The region handed on is the start and the last support tried, which stay near the kernel's
+    support (the union of all supports tried can cover most of a mesh)."""
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
+    region, signs = local.start_region(mesh, problem)
+    f, last, info = local.active_set(problem, region, signs, max_iter=3)
+    assert f is None and info["converged"] is False and info["support"] == last.sum()
+    g, cert, info = local.working_set(mesh, problem, region | last)
+    whole = kernel(mesh, y, "biharmonic", t=problem.t, solver="clarabel")
+    assert cert.passed and info["part_vertices"] < mesh.n_vertices / 2
+    assert np.abs(g - whole.values).max() <= 1e-6
+
+
 def test_an_uncertified_candidate_is_never_returned(meshes, monkeypatch):
     mesh = meshes["sphere3"]
     problem = _problem(mesh, 0, "biharmonic", "exact", 1 / 16)
