@@ -1,9 +1,9 @@
 # Paper-scale run (make paper): the kernel figures as in config.yaml; Table 1 up to 53K vertices and the
-# human at 53K, and the 50K-to-5K decimation sweep. Its outputs go to results/paper/ and
-# paper_figures/paper/ (its own provenance and report), beside the default run's.
-# Not in it, to keep it within 2 hours on 2 cores: the correspondence on the full 13K human (set
-# applications.correspondence.human_edge: null; B_t descriptors on 6 meshes of 13K vertices) and issue
-# 4's solver benchmark (about 30 min; --config bench_solvers=true).
+# human at 53K, the 50K-to-5K decimation sweep, and issue 4's solver benchmark on the 28K bunny. Its
+# outputs go to results/paper/ and paper_figures/paper/ (its own provenance and report), beside the
+# default run's. Not in it, to keep it within 2 hours on 2 cores: the correspondence on the full 13K
+# human (set applications.correspondence.human_edge: null; B_t descriptors on 6 meshes of 13K
+# vertices; the default's remeshed human is used).
 results: results/paper
 figures: paper_figures/paper
 work: work/paper
@@ -80,4 +80,4 @@ table1:
   seed: 0
 figure6: {mesh: human, y: 10764, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
-bench_solvers: false
+bench_solvers: true
