@@ -25,7 +25,9 @@ def make_variant():
     if kind == "noise":
         return variants.noisy(original, spec["sigma"], seed=spec["seed"], direction=spec["direction"])
     if kind == "decimate":
-        seeds = range(spec["seed"], spec["seed"] + 5)
+        # face orders tried until one gives a valid mesh: on the paper config's 50K bunny, the
+        # first five orders all left duplicate faces at 28K vertices (the sixth did not)
+        seeds = range(spec["seed"], spec["seed"] + 12)
         return variants.first_valid_decimation(original, spec["n_vertices"], seeds)
     if kind == "pose":
         return variants.human_pose(spec["pose"])
