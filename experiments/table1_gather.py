@@ -1,7 +1,8 @@
 """Rule table1_gather: Table 1 from the per-mesh timings, beside the paper's, and its log-log plot.
 
 Writes ``table1.csv`` (tidy: one row per timed call), ``table1.md`` (the paper's layout: one row
-per mesh, for each t the median seconds of each method and the paper's figure beside them),
+per mesh, for each t the median seconds of each method and the paper's figure beside them; then
+the speed-up of ``auto`` over the whole-mesh QP),
 ``table1_slopes.csv`` / ``.md`` (least-squares slope of log seconds against log |V| over the first
 shape's meshes, ours and the paper's; per method and scale, of the maximum over the scales, and
 pooled over kinds and scales) and the plot ``table1_loglog.png``.
@@ -99,6 +100,32 @@ def markdown(cell: pd.DataFrame, cap: float) -> str:
             rows.append(row)
         out += [f"### {title} ({scales}), seconds", "", pd.DataFrame(rows).to_markdown(index=False), ""]
     return "\n".join(out)
+
+
+def speedups(cell: pd.DataFrame, cap: float) -> str:
+    """Median whole-mesh Clarabel time over median ``auto`` time, per mesh, kind and scale (a
+    lower bound ``>=`` where Clarabel was over the cap, counted as the cap)."""
+    kernels = cell[cell.family.isin(["B", "P"])].set_index(["mesh", "family", "method", "scale"])
+    meshes = cell[["shape", "mesh", "vertices"]].drop_duplicates()
+    order = {shape: i for i, shape in enumerate(cell["shape"].unique())}
+    meshes = meshes.assign(order=meshes["shape"].map(order)).sort_values(["order", "vertices"])
+    rows = []
+    for m in meshes.itertuples():
+        row = {"mesh": m.mesh, "|V|": m.vertices}
+        for family in ("B", "P"):
+            for scale in PAPER_SCALES:
+                auto = kernels.loc[(m.mesh, family, "auto", scale)] \
+                    if (m.mesh, family, "auto", scale) in kernels.index else None
+                whole = kernels.loc[(m.mesh, family, "clarabel", scale)] \
+                    if (m.mesh, family, "clarabel", scale) in kernels.index else None
+                text = "-"
+                if auto is not None and whole is not None and not auto.capped and auto.calls:
+                    seconds = cap if whole.capped else whole.median_seconds
+                    text = f"{'>=' if whole.capped else ''}{seconds / auto.median_seconds:.3g}"
+                row[f"{family} {fraction(scale)}"] = text
+        rows.append(row)
+    return ("### Speed-up of `auto` over whole-mesh Clarabel (ratio of the medians)\n\n"
+            + pd.DataFrame(rows).to_markdown(index=False) + "\n")
 
 
 def fit(x, y) -> float:
@@ -243,7 +270,7 @@ header = ("Seconds per kernel column, median over centres and repeats (see table
           "exponential's cost grows with t max_i (W^-1 L)_ii on the unit-area mesh: "
           + ", ".join(f"{m} {s:.3g}" for m, s in stiffness.items()) + ".")
 with atomic_path(snakemake.output.md) as tmp:  # noqa: F821
-    Path(tmp).write_text(header + "\n\n" + markdown(cell, cap) + "\n")
+    Path(tmp).write_text(header + "\n\n" + markdown(cell, cap) + "\n" + speedups(cell, cap))
 first_shape = table["shape"].iloc[0]
 slope = pd.concat([slopes(cell, first_shape), pooled(cell, first_shape)], ignore_index=True)
 write_table(slope, snakemake.output.slopes, snakemake.output.slopes_md, floatfmt=".2f")  # noqa: F821
