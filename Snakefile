@@ -88,6 +88,8 @@ rule check_verdicts:
         baseline=config.get("verdicts_baseline") or [],
     output:
         f"{RESULTS}/verdict_check.txt",
+    params:
+        unchecked=config["verdicts_unchecked"],
     log:
         f"{LOGS}/check_verdicts.log",
     conda:

@@ -27,6 +27,12 @@ properties:
   verdicts_baseline:
     type: string
     description: a committed claims.csv; the run fails if any claim's verdict is worse (CI, smoke)
+  verdicts_unchecked:
+    type: array
+    items: {type: string, pattern: "^C[0-9]+$"}
+    default: []
+    description: claims left out of the verdict check (timing claims, which a small run on a shared
+      machine cannot settle)
   solver:
     type: string
     default: auto

@@ -6,8 +6,11 @@ gallery: [cow, human-pose-1, patch]
 render:
   size: 160
 solver: auto
-# CI: fail if a claim's verdict is worse than in the committed report of the last default run
+# CI: fail if a claim's verdict is worse than in the committed report of the last default run;
+# except C11 (time against mesh size), which meshes of 1K to 4.3K under a CI load cannot settle: the
+# smoke run measured a slope of 1.66 there where the default run measures 1.47 from 2K to 16K
 verdicts_baseline: results/claims.csv
+verdicts_unchecked: [C11]
 centres: {cow: 1500, patch: 840, human-pose-1: 5000}
 figure1: {mesh: patch, y: 840, scales: [0.05, 1.0]}
 figure2: {n: 2001, t: [0.1, 0.2]}  # C10 needs the fine path (401 nodes: 6e-3 stretching error)

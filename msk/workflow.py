@@ -113,13 +113,14 @@ def write_json(path, data) -> None:
 VERDICTS = ("reproduced", "reproduced with a difference", "not reproduced", "not measured")
 
 
-def verdict_regressions(baseline, current) -> list[str]:
+def verdict_regressions(baseline, current, unchecked=()) -> list[str]:
     """The claims whose verdict in ``current`` is worse than in ``baseline``.
 
     Parameters
     ----------
     baseline, current : DataFrame with columns ``id`` and ``verdict`` (a report's claims.csv);
         verdicts rank as in :data:`VERDICTS`, best first
+    unchecked : claim ids left out (e.g. a timing claim that a small run cannot settle)
 
     Returns
     -------
@@ -133,4 +134,4 @@ def verdict_regressions(baseline, current) -> list[str]:
     now = dict(zip(current["id"], current["verdict"], strict=True))
     return [f"{cid}: {was!r} in the baseline, {now.get(cid, 'not measured')!r} now"
             for cid, was in zip(baseline["id"], baseline["verdict"], strict=True)
-            if rank[now.get(cid, "not measured")] > rank[was]]
+            if cid not in unchecked and rank[now.get(cid, "not measured")] > rank[was]]

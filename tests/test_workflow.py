@@ -24,6 +24,12 @@ def test_a_claim_missing_from_the_run_counts_as_not_measured():
     assert found == ["C5: 'not reproduced' in the baseline, 'not measured' now"]
 
 
+def test_an_unchecked_claim_may_get_worse():
+    baseline = claims(C10="reproduced", C11="reproduced")
+    current = claims(C10="not reproduced", C11="not reproduced")
+    assert [line[:4] for line in verdict_regressions(baseline, current, unchecked=["C11"])] == ["C10:"]
+
+
 def test_an_unknown_verdict_is_an_error_naming_it():
     with pytest.raises(ValueError, match="'passed'"):
         verdict_regressions(claims(C1="passed"), claims(C1="reproduced"))
