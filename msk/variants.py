@@ -368,8 +368,9 @@ def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | 
     surface tessellated by near-equilateral triangles, to about ``n_vertices`` vertices or to edge
     length ``target_edge``.
 
-    Unlike quadric decimation, which leaves slivers (on the bunny brought to 53K vertices, faces
-    of 0.2 % of the mean area), the triangles stay well shaped at every size.
+    Unlike quadric decimation, which leaves slivers (the bunny brought to 53K vertices through a
+    decimation kept faces of 0.2 % to 0.8 % of the mean area; remeshed, the smallest is 46 %),
+    the triangles stay well shaped at every size.
 
     Parameters
     ----------
