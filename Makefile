@@ -15,11 +15,16 @@ $(VENV)/.installed-cluster: $(VENV)/.installed
 	$(BIN)/pip install -q -e '.[dev,cluster]'
 	touch $@
 
+# Without its work folder (a fresh clone) a run regenerates everything, --forceall: Snakemake would
+# otherwise keep the committed results, whose inputs (the cached kernels in work/) it does not
+# rebuild. With the work folder (an interrupted or earlier run) it redoes only what is missing or
+# out of date.
 reproduce: $(VENV)/.installed   ## the reproduction workflow, default config, then its HTML report
-	$(BIN)/snakemake --cores 2 --report results/report.html --report-after-run
+	$(BIN)/snakemake --cores 2 $(if $(wildcard work/kernels),,--forceall) --report results/report.html --report-after-run
 
 paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml), then its HTML report
-	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml --report results/paper/report.html --report-after-run
+	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml $(if $(wildcard work/paper/kernels),,--forceall) \
+		--report results/paper/report.html --report-after-run
 
 smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke), and its HTML report
 	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run
