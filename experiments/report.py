@@ -10,12 +10,12 @@ from pathlib import Path
 import pandas as pd
 
 from msk.io import atomic_path
-from msk.workflow import start_log, write_table
+from msk.workflow import VERDICTS, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 RESULTS = Path(snakemake.params.results)  # noqa: F821
 FIGURES = Path(snakemake.params.figures)  # noqa: F821
-REPRODUCED, DIFFERENT, NOT = "reproduced", "reproduced with a difference", "not reproduced"
+REPRODUCED, DIFFERENT, NOT, NOT_MEASURED = VERDICTS
 
 
 def table(name: str) -> pd.DataFrame | None:
@@ -393,7 +393,7 @@ TABLES = [
 rows = []
 for claim_id, statement, measure in CLAIMS:
     found = measure() if measure is not None else None
-    verdict, measured, source = found if found else ("not measured", "no table in this config", "")
+    verdict, measured, source = found if found else (NOT_MEASURED, "no table in this config", "")
     rows.append({"id": claim_id, "paper": statement, "measured": measured, "verdict": verdict,
                  "table": source})
     log.info("%s: %s", claim_id, verdict)

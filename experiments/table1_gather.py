@@ -68,11 +68,21 @@ def paper_value(key: str, row: int | None, j: int) -> str:
     return f">{PAPER_CAP[row]}" if value is None else f"{value:.3g}"
 
 
-def markdown(cell: pd.DataFrame, cap: float) -> str:
-    """The paper's layout, one section per column group; our medians beside the paper's."""
+def meshes_in_order(cell: pd.DataFrame) -> pd.DataFrame:
+    """The meshes (shape, mesh, vertices) of ``cell``: the shapes as they come, each by size."""
     meshes = cell[["shape", "mesh", "vertices"]].drop_duplicates()
     order = {shape: i for i, shape in enumerate(cell["shape"].unique())}
     meshes = meshes.assign(order=meshes["shape"].map(order)).sort_values(["order", "vertices"])
+    return meshes
+
+
+def lookup(index: pd.DataFrame, key: tuple):
+    """The row of ``index`` at ``key`` (mesh, family, method, scale), or None."""
+    return index.loc[key] if key in index.index else None
+
+
+def markdown(cell: pd.DataFrame, cap: float) -> str:
+    """The paper's layout, one section per column group; our medians beside the paper's."""
     index = cell.set_index(["mesh", "family", "method", "scale"])
     out = []
     for family, methods, key in FAMILIES:
@@ -80,13 +90,12 @@ def markdown(cell: pd.DataFrame, cap: float) -> str:
                  "expm": "Heat, matrix exponential", "spectral": "Heat, spectral sum"}[key]
         scales = "t = t_max/4 ... t_max/256" if family != "heat" else "t = 1/4 ... 1/256 on unit area"
         rows = []
-        for m in meshes.itertuples():
+        for m in meshes_in_order(cell).itertuples():
             row = {"mesh": m.mesh, "|V|": m.vertices}
             p = paper_row(m.vertices)
             for j, scale in enumerate(PAPER_SCALES):
                 for method in methods:
-                    found = index.loc[(m.mesh, family, method, scale)] \
-                        if (m.mesh, family, method, scale) in index.index else None
+                    found = lookup(index, (m.mesh, family, method, scale))
                     if found is None:
                         text = "-"
                     elif found.capped:
@@ -105,19 +114,14 @@ def markdown(cell: pd.DataFrame, cap: float) -> str:
 def speedups(cell: pd.DataFrame, cap: float) -> str:
     """Median whole-mesh Clarabel time over median ``auto`` time, per mesh, kind and scale (a
     lower bound ``>=`` where Clarabel was over the cap, counted as the cap)."""
-    kernels = cell[cell.family.isin(["B", "P"])].set_index(["mesh", "family", "method", "scale"])
-    meshes = cell[["shape", "mesh", "vertices"]].drop_duplicates()
-    order = {shape: i for i, shape in enumerate(cell["shape"].unique())}
-    meshes = meshes.assign(order=meshes["shape"].map(order)).sort_values(["order", "vertices"])
+    index = cell.set_index(["mesh", "family", "method", "scale"])
     rows = []
-    for m in meshes.itertuples():
+    for m in meshes_in_order(cell).itertuples():
         row = {"mesh": m.mesh, "|V|": m.vertices}
         for family in ("B", "P"):
             for scale in PAPER_SCALES:
-                auto = kernels.loc[(m.mesh, family, "auto", scale)] \
-                    if (m.mesh, family, "auto", scale) in kernels.index else None
-                whole = kernels.loc[(m.mesh, family, "clarabel", scale)] \
-                    if (m.mesh, family, "clarabel", scale) in kernels.index else None
+                auto = lookup(index, (m.mesh, family, "auto", scale))
+                whole = lookup(index, (m.mesh, family, "clarabel", scale))
                 text = "-"
                 if auto is not None and whole is not None and not auto.capped and auto.calls:
                     seconds = cap if whole.capped else whole.median_seconds
