@@ -1,7 +1,10 @@
 """Benchmark: ``solver="auto"`` (msk.local) against Clarabel on the whole mesh (not a test).
 
 On the 28K-vertex bunny, five centres drawn by ``np.random.default_rng(0)``, P_t and B_t at scales
-1/256, 1/64, 1/16, 1/4 and 1, each kernel by both solvers at the same (default) tolerance. Writes
+1/256, 1/64, 1/16, 1/4 and 1, each kernel by ``auto`` and on the whole mesh by ``clarabel``
+(Clarabel as it comes: the baseline) and ``clarabel-faer`` (its supernodal factoriser, which
+``auto`` uses for its whole-mesh fallback on meshes this large), all at the same (default)
+tolerance. Writes
 
 - ``benchmarks/out/bench_solvers.csv``: one row per measurement (kind, scale, centre, solver, method,
   seconds, support_vertices, max_abs_diff_vs_clarabel, kkt_worst);
@@ -113,10 +116,12 @@ def _table(mesh, centres, *, quick: bool) -> list[dict]:
                          "method": "tmax", "seconds": time.perf_counter() - start})
             for scale in SCALES:
                 auto = _timed(mesh, y, kind, scale, t_max, "auto")
-                reference = None
+                reference = faer = None
                 if not (quick and scale > 1 / 64):
                     reference = _timed(mesh, y, kind, scale, t_max, "clarabel")
-                for name, found in (("auto", auto), ("clarabel", reference)):
+                    faer = _timed(mesh, y, kind, scale, t_max, "clarabel-faer")
+                for name, found in (("auto", auto), ("clarabel", reference),
+                                    ("clarabel-faer", faer)):
                     if found is None:
                         continue
                     k, seconds = found
@@ -131,7 +136,7 @@ def _table(mesh, centres, *, quick: bool) -> list[dict]:
                     else:
                         row["method"] = "failed"
                     rows.append(row)
-                    print(f"{kind:13s} {scale:8.5f} y={y:6d} {name:8s} {row['method']:12s} "
+                    print(f"{kind:13s} {scale:8.5f} y={y:6d} {name:13s} {row['method']:12s} "
                           f"{seconds:8.3f} s", flush=True)
     return rows
 
@@ -152,7 +157,7 @@ def _method(k) -> str:
 
 
 def _summary(table: pd.DataFrame) -> pd.DataFrame:
-    solved = table[table.solver.isin(["auto", "clarabel"])]
+    solved = table[table.solver.isin(["auto", "clarabel", "clarabel-faer"])]
     med = (solved.groupby(["kind", "scale", "solver"]).seconds.median()
            .unstack("solver").reset_index())
     wide = solved.pivot_table(index=["kind", "scale", "centre"], columns="solver",
@@ -161,13 +166,15 @@ def _summary(table: pd.DataFrame) -> pd.DataFrame:
     med["speedup_of_medians"] = med.clarabel / med.auto
     med["median_speedup"] = [per_centre.get((k, s), np.nan) for k, s in zip(med.kind, med.scale,
                                                                              strict=True)]
+    med["speedup_vs_faer"] = med["clarabel-faer"] / med.auto
     stats = solved[solved.solver == "auto"].groupby(["kind", "scale"]).agg(
         auto_support_median=("support_vertices", "median"),
         max_abs_diff=("max_abs_diff_vs_clarabel", "max"),
         kkt_worst=("kkt_worst", "max"),
         methods=("method", lambda m: ",".join(sorted(set(m)))))
     return med.merge(stats.reset_index(), on=["kind", "scale"]).rename(
-        columns={"auto": "auto_seconds", "clarabel": "clarabel_seconds"})
+        columns={"auto": "auto_seconds", "clarabel": "clarabel_seconds",
+                 "clarabel-faer": "clarabel_faer_seconds"})
 
 
 def _family(mesh, y, table, n_scales: int) -> list[dict]:
@@ -229,7 +236,8 @@ def _memory(bunny, y, *, quick: bool) -> list[dict]:
     fine = _prepared(_subdivided(bunny))
     cases = [(bunny, "auto", 1 / 256), (bunny, "auto", 1 / 16), (fine, "auto", 1 / 256)]
     if not quick:
-        cases += [(bunny, "clarabel", 1 / 256), (bunny, "clarabel", 1 / 16)]
+        cases += [(bunny, "clarabel", 1 / 256), (bunny, "clarabel", 1 / 16),
+                  (bunny, "clarabel-faer", 1 / 16)]
     rows = []
     for mesh, solver, scale in cases:
         mesh.laplacian.multiply(mesh.laplacian)    # warm what the certificate builds

@@ -139,7 +139,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
 def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> Kernel:
     """``solver="auto"``: the closed form for t >= t_max, else the local solver of
     :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre), else Clarabel on
-    the whole mesh."""
+    the whole mesh (with the faster factoriser for its size, :func:`msk.qp.clarabel_for`)."""
     from msk import local
 
     scale = t / t_max
@@ -150,7 +150,7 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
     found = local.solve(mesh, problem, None if start is None else start.values,
                         None if start is None else start.t)
     if found is None:
-        return _certified_solve(problem, mesh, kind, scale, t_max, FALLBACK)
+        return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n))
     return Kernel(found.f, kind, y, t, scale, t_max, "local", formulation, found.seconds,
                   found.certificate, found.attempts)
 

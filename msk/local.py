@@ -208,7 +208,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         sub = qp.Problem(part.laplacian, np.asarray(part.vertex_areas),
                          int(np.searchsorted(vertex_map, k)), problem.t,
                          zero_mean=problem.zero_mean, formulation=problem.formulation)
-        sol = qp.solve(sub, "clarabel", tight=tight)
+        sol = qp.solve(sub, qp.clarabel_for(sub.n), tight=tight)
         f = np.zeros(n)
         f[vertex_map] = sol.f
         cert = certify_problem(problem, f)

@@ -20,7 +20,13 @@ import scipy.sparse as sp
 
 from msk.errors import KernelError
 
-SOLVERS = ("clarabel", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS", "cvxpy:MOSEK")
+SOLVERS = ("clarabel", "clarabel-faer", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS",
+           "cvxpy:MOSEK")
+# "clarabel" is Clarabel as it comes (its QDLDL factoriser); "clarabel-faer" asks for its
+# supernodal factoriser (faer), faster on large meshes only. Measured on the bunny, B_t at
+# t_max/4, one thread: 0.87 s against 0.32 s at 2K vertices, 7.1 s against 6.8 s at 12K, 28 s
+# against 42 s at 28K (P_t: 13 s against 25 s). solver="auto" takes faer from this size on.
+FAER_FROM = 16_000
 
 
 @dataclass(frozen=True)
@@ -82,8 +88,8 @@ def _standard_form(p: Problem):
 
 def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
     """Solve ``p`` with ``solver`` (one of :data:`SOLVERS`); ``tight`` asks for stricter tolerances."""
-    if solver == "clarabel":
-        return _clarabel(p, tight)
+    if solver in ("clarabel", "clarabel-faer"):
+        return _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")
     if solver == "osqp":
         return _osqp(p, tight)
     if solver.startswith("cvxpy:"):
@@ -91,7 +97,12 @@ def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
     raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
 
 
-def _clarabel(p: Problem, tight: bool) -> Solution:
+def clarabel_for(n: int) -> str:
+    """The faster Clarabel of :data:`SOLVERS` for a problem on ``n`` vertices (see FAER_FROM)."""
+    return "clarabel-faer" if n >= FAER_FROM else "clarabel"
+
+
+def _clarabel(p: Problem, tight: bool, factoriser: str) -> Solution:
     import clarabel
 
     P, A_eq, b_eq, A_in, b_in = _standard_form(p)
@@ -103,6 +114,7 @@ def _clarabel(p: Problem, tight: bool) -> Solution:
     settings.tol_ktratio = 1e-8 if tight else 1e-7
     settings.max_iter = 400
     settings.max_threads = 1  # also keeps Clarabel usable in forked worker processes
+    settings.direct_solve_method = factoriser
     cones = [clarabel.ZeroConeT(A_eq.shape[0]), clarabel.NonnegativeConeT(A_in.shape[0])]
     start = time.perf_counter()
     # Clarabel reads only the upper triangle of P, and needs CSC everywhere
@@ -110,7 +122,7 @@ def _clarabel(p: Problem, tight: bool) -> Solution:
                                  np.concatenate([b_eq, b_in]), cones, settings).solve()
     seconds = time.perf_counter() - start
     return Solution(np.asarray(out.x[: p.n]), str(out.status).split(".")[-1], seconds,
-                    {"tol": tol})
+                    {"tol": tol, "factoriser": factoriser})
 
 
 def _osqp(p: Problem, tight: bool) -> Solution:

@@ -156,11 +156,11 @@ def test_c6_rigid_motion_and_scaling(cow_part, kind):
 def test_c7_solvers_agree(cow_part, kind):
     y = _centre(cow_part)
     reference = kernel(cow_part, y, kind, scale=0.05, solver="clarabel")
-    for solver in ["osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS"]:
+    for solver in ["clarabel-faer", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS"]:
         k = kernel(cow_part, y, kind, scale=0.05, solver=solver)
         assert k.certificate.passed
         assert np.abs(k.values - reference.values).max() <= 1e-5, solver
-        if solver in ("osqp", "cvxpy:CLARABEL"):
+        if solver in ("clarabel-faer", "osqp", "cvxpy:CLARABEL"):
             assert k.solver == solver           # certified without falling back
 
 
