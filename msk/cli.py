@@ -87,7 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     scale = p.add_mutually_exclusive_group(required=True)
     scale.add_argument("--scale", type=float, help="t / t_max (> 0; >= 1 gives the limit)")
     scale.add_argument("--t", type=float, help="absolute t (area units; heat: on unit area)")
-    p.add_argument("--solver", default="auto", help="auto, clarabel, clarabel-faer, osqp, cvxpy:CLARABEL, ...")
+    p.add_argument("--solver", default="auto",
+                   help="auto, clarabel, clarabel-faer, osqp, cvxpy:CLARABEL, ...")
     p.add_argument("--formulation", default="nonneg", choices=["nonneg", "exact"],
                    help="P_t only: the paper's f >= 0 form or the exact |f| form")
     p.add_argument("--method", default="expm", choices=["expm", "spectral"], help="heat only")
