@@ -77,4 +77,4 @@ table1:
 # Figure 6 (C12): heat support = where H >= heat_threshold max H; P_t, B_t matched in support area
 figure6: {mesh: cow, y: 231, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
-bench_solvers: false  # issue 4's benchmark on the 28K bunny (about 30 min): paper config only
+bench_solvers: false  # issue 4's benchmark on the 28K bunny (64 min here): paper config only
