@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from msk import meshlab
 from msk.mesh import Mesh
 
 
@@ -27,8 +28,6 @@ def repair(V, F, *, name: str = "mesh", merge_coincident: bool = False) -> tuple
         New index of each input vertex, -1 where the vertex was removed. With
         ``merge_coincident``, merged vertices map to the one they were merged into.
     """
-    import pymeshlab
-
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
     n = len(V)
@@ -38,14 +37,13 @@ def repair(V, F, *, name: str = "mesh", merge_coincident: bool = False) -> tuple
     F = F[keep]
     V = np.where(finite[:, None], V, 0.0)
 
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=F, v_scalar_array=np.arange(n, dtype=float)))
+    ms = meshlab.meshset(V, F, v_scalar_array=np.arange(n, dtype=float))
     if merge_coincident:
-        ms.meshing_remove_duplicate_vertices()
-    ms.meshing_remove_duplicate_faces()
-    ms.meshing_remove_null_faces()
-    ms.meshing_repair_non_manifold_edges(method="Remove Faces")
-    ms.meshing_remove_unreferenced_vertices()
+        meshlab.apply(ms, "meshing_remove_duplicate_vertices")
+    meshlab.apply(ms, "meshing_remove_duplicate_faces")
+    meshlab.apply(ms, "meshing_remove_null_faces")
+    meshlab.apply(ms, "meshing_repair_non_manifold_edges", method="Remove Faces")
+    meshlab.apply(ms, "meshing_remove_unreferenced_vertices")
     out = ms.current_mesh()
     origin = np.rint(out.vertex_scalar_array()).astype(np.int64)
     mesh = Mesh(out.vertex_matrix(), out.face_matrix(), name=f"{name}-repaired")

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from msk import human
+from msk import human, meshlab
 from msk.datasets import DATASETS, load_mesh
 from msk.errors import MeshError
 from msk.mesh import Mesh, compact
@@ -339,17 +339,14 @@ def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint"
         pymeshlab keeps the original vertices first, in their order and at their positions
         (checked), so ``vertex_map`` is ``0..n-1`` followed by -1 for the new vertices.
     """
-    import pymeshlab
-
     if scheme not in ("midpoint", "butterfly"):
         raise ValueError(f"unknown subdivision scheme {scheme!r}; choose 'midpoint' or 'butterfly'")
-    split = f"meshing_surface_subdivision_{scheme}"
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F))
+    ms = meshlab.meshset(mesh.V, mesh.F)
     rounds = 0
     while ms.current_mesh().vertex_number() < n_vertices_at_least:
         # threshold 0: every edge is longer than it, so every edge is split
-        getattr(ms, split)(iterations=1, threshold=pymeshlab.PureValue(0))
+        meshlab.apply(ms, f"meshing_surface_subdivision_{scheme}", iterations=1,
+                      threshold=meshlab.absolute(0), selected=False)
         rounds += 1
     out = ms.current_mesh()
     V, F = out.vertex_matrix(), out.face_matrix()
@@ -358,12 +355,18 @@ def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint"
         raise RuntimeError(f"pymeshlab's {scheme} subdivision moved or reordered the original "
                            "vertices; the vertex map would be wrong")
     vertex_map = np.concatenate([np.arange(n), np.full(len(V) - n, -1)])
-    return Variant(Mesh(V, F, name=f"{mesh.name}-subdivided{len(V)}"), vertex_map,
+    try:
+        fine = Mesh(V, F, name=f"{mesh.name}-subdivided{len(V)}")
+    except MeshError as exc:
+        raise MeshError(f"{mesh.name}: {rounds} rounds of {scheme} subdivision (to at least "
+                        f"{n_vertices_at_least} vertices) give an invalid mesh: {exc}") from exc
+    return Variant(fine, vertex_map,
                    f"subdivided: {rounds} rounds of {scheme} subdivision to {len(V)} vertices")
 
 
 def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | None = None,
-             iterations: int = 5, feature_deg: float = 180.0) -> Variant:
+             iterations: int = 5, feature_deg: float = 180.0,
+             max_surface_distance: float | None = 1.0) -> Variant:
     """Isotropic explicit remeshing (pymeshlab ``meshing_isotropic_explicit_remeshing``): the same
     surface tessellated by near-equilateral triangles, to about ``n_vertices`` vertices or to edge
     length ``target_edge``.
@@ -388,6 +391,10 @@ def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | 
         Dihedral angle (degrees) above which an edge is kept as a crease. 180 keeps none, which is
         what a smooth scan needs: at pymeshlab's default of 30 the human's creases keep their short
         edges, and B_t solves on its poses fail their certificate.
+    max_surface_distance : float or None
+        Each step of the remeshing stays within this percentage of the bounding-box diagonal from
+        the surface (pymeshlab's default, 1); None: unchecked (on the cow, 2 of the 6 remeshings
+        towards 1,600 vertices then leave an edge on four faces).
 
     Returns
     -------
@@ -398,9 +405,12 @@ def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | 
     ------
     ValueError
         Unless exactly one of ``n_vertices`` (>= 4) and ``target_edge`` (> 0) is given.
+    MeshError
+        If no remeshing tried is a valid mesh (pymeshlab can leave an edge on four faces): the
+        message names the mesh, the parameters and the edge lengths tried. A remeshing that is
+        not valid is never returned; with ``n_vertices`` the search goes on past it, with
+        ``target_edge`` the edge lengths 1 %, 2 % and 3 % longer are tried, in this order.
     """
-    import pymeshlab
-
     if (n_vertices is None) == (target_edge is None):
         raise ValueError("give exactly one of n_vertices and target_edge")
     if n_vertices is not None and n_vertices < 4:
@@ -408,31 +418,47 @@ def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | 
     if target_edge is not None and not target_edge > 0:
         raise ValueError(f"target_edge must be > 0, got {target_edge}")
 
-    def remesh(edge: float) -> tuple[np.ndarray, np.ndarray]:
-        ms = pymeshlab.MeshSet()
-        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F))
-        ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PureValue(edge),
-                                                iterations=iterations, featuredeg=feature_deg)
-        V, F, _ = compact(ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix())
-        return V, F
+    tried = []                                      # (edge, vertices, reason or None)
 
+    def remesh(edge: float) -> Mesh | None:
+        V, F = meshlab.remesh_isotropic(mesh.V, mesh.F, edge, iterations=iterations,
+                                        feature_deg=feature_deg,
+                                        max_surface_distance=max_surface_distance)
+        V, F, _ = compact(V, F)
+        try:
+            result = Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}")
+        except MeshError as exc:
+            tried.append((edge, len(V), str(exc)))
+            return None
+        tried.append((edge, len(V), None))
+        return result
+
+    best, best_edge = None, None
     if target_edge is not None:
-        edge = float(target_edge)
-        V, F = remesh(edge)
+        for edge in float(target_edge) * np.array([1.0, 1.01, 1.02, 1.03]):
+            best, best_edge = remesh(edge), edge
+            if best is not None:
+                break
     else:
         edge = np.sqrt(2 * mesh.area / (np.sqrt(3) * n_vertices))
-        best = None
         for _ in range(6):
-            V, F = remesh(edge)
-            if best is None or abs(len(V) - n_vertices) < abs(len(best[0]) - n_vertices):
-                best = (V, F, edge)
-            if abs(len(V) - n_vertices) <= 0.01 * n_vertices:
+            result = remesh(edge)
+            if result is not None and (best is None or abs(result.n_vertices - n_vertices)
+                                       < abs(best.n_vertices - n_vertices)):
+                best, best_edge = result, edge
+            if best is not None and abs(best.n_vertices - n_vertices) <= 0.01 * n_vertices:
                 break
-            edge *= np.sqrt(len(V) / n_vertices)
-        V, F, edge = best
-    return Variant(Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}"), None,
-                   f"remeshed: isotropic remeshing ({iterations} iterations) to edge length "
-                   f"{edge:.4g}, {len(V)} vertices")
+            edge *= np.sqrt(tried[-1][1] / n_vertices)
+    if best is None:
+        asked = (f"{n_vertices} vertices" if n_vertices is not None
+                 else f"edge length {target_edge:.6g}")
+        raise MeshError(f"{mesh.name}: no isotropic remeshing to {asked} ({iterations} iterations, "
+                        f"creases above {feature_deg:g} degrees) is a valid mesh; edge lengths "
+                        f"tried {[round(e, 6) for e, _, _ in tried]}; the last: {tried[-1][2]}")
+    invalid = sum(reason is not None for _, _, reason in tried)
+    note = f" ({invalid} of {len(tried)} remeshings tried were not valid meshes)" if invalid else ""
+    return Variant(best, None, f"remeshed: isotropic remeshing ({iterations} iterations) to edge "
+                               f"length {best_edge:.4g}, {best.n_vertices} vertices{note}")
 
 
 def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", remesh: bool = False,
@@ -471,8 +497,6 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
     ValueError
         If no part of the mesh lies on the ``keep`` side.
     """
-    import pymeshlab
-
     if keep not in ("positive", "negative"):
         raise ValueError(f"keep must be 'positive' or 'negative', got {keep!r}")
     normal = np.asarray(normal, dtype=np.float64)
@@ -482,11 +506,10 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
     index = np.arange(mesh.n_vertices)
     # the vertex index, as two float32-exact texture coordinates (vertex quality is overwritten)
     tex = np.stack([index % 4096, index // 4096], axis=1).astype(np.float64)
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=mesh.V, face_matrix=mesh.F, v_tex_coords_matrix=tex))
-    ms.generate_polyline_from_planar_section(planeaxis="Custom Axis", customaxis=n,
-                                             planeoffset=d, relativeto="Origin",
-                                             splitsurfacewithsection=True)
+    ms = meshlab.meshset(mesh.V, mesh.F, v_tex_coords_matrix=tex)
+    meshlab.apply(ms, "generate_polyline_from_planar_section", planeaxis="Custom Axis",
+                  customaxis=n, planeoffset=d, relativeto="Origin", createsectionsurface=False,
+                  splitsurfacewithsection=True)
     sides = [i for i in range(1, ms.mesh_number()) if ms.mesh(i).face_number() > 0]
     scores = [sign * float(np.mean(ms.mesh(i).vertex_matrix() @ n - d)) for i in sides]
     plane = f"{np.round(n, 4).tolist()} . x = {d:.6g}"
@@ -501,17 +524,21 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
         raise RuntimeError(f"pymeshlab's {keep} part of the cut by {plane} has vertices on the "
                            "other side")
     what = f"plane_cut: {keep} side of {plane}"
+    try:
+        cut = Mesh(V, F, name=f"{mesh.name}-cut")
+    except MeshError as exc:
+        raise MeshError(f"{mesh.name}: the {keep} side of the plane cut by {plane} is not a valid "
+                        f"mesh: {exc}; move the plane") from exc
     if not remesh:
         uv = part.vertex_tex_coord_matrix()[kept]    # arbitrary (even nan) on new vertices
         code = uv[:, 0] + 4096 * uv[:, 1]
         valid = np.isfinite(code) & (code >= 0) & (code < mesh.n_vertices)
         origin = np.rint(np.where(valid, code, -1)).astype(np.int64)
         valid[valid] = (mesh.V[origin[valid]] == V[valid]).all(axis=1)
-        return Variant(Mesh(V, F, name=f"{mesh.name}-cut"), np.where(valid, origin, -1), what)
+        return Variant(cut, np.where(valid, origin, -1), what)
     target_edge = mesh.mean_edge_length if target_edge is None else float(target_edge)
     # pymeshlab's defaults: 10 iterations, creases kept above 30 degrees
-    fine = remeshed(Mesh(V, F, name=f"{mesh.name}-cut"), target_edge=target_edge, iterations=10,
-                    feature_deg=30.0)
+    fine = remeshed(cut, target_edge=target_edge, iterations=10, feature_deg=30.0)
     return Variant(Mesh(fine.mesh.V, fine.mesh.F, name=f"{mesh.name}-cut-remeshed"), None,
                    f"{what}, {fine.description}")
 
