@@ -36,7 +36,7 @@ test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
 
 lint: $(VENV)/.installed        ## ruff on the code, snakemake's linter on the workflow
-	$(BIN)/ruff check msk tests experiments benchmarks cluster tools
+	$(BIN)/ruff check msk tests experiments benchmarks cluster
 	$(BIN)/snakemake --lint
 
 # Opt-in, not in CI: a single-node SLURM cluster on this host (Debian's slurm-wlm; root) and the smoke

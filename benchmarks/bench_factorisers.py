@@ -1,7 +1,7 @@
 """Benchmark: Clarabel's two factorisers on the whole mesh, by mesh size (not a test).
 
 ``solver="clarabel"`` (QDLDL, Clarabel's default) against ``solver="clarabel-faer"`` (its
-supernodal factoriser) on the bunny brought to 2K, 6K, 12K vertices (:func:`msk.timing.resized`)
+supernodal factoriser) on the bunny brought to 2K, 6K, 12K vertices (:func:`msk.repro.timing.resized`)
 and as it comes (28K), P_t and B_t at t = t_max/4 at the vertex nearest the bunny's centroid:
 where faer starts to pay, which sets :data:`msk.qp.FAER_FROM`. Writes
 ``benchmarks/out/bench_factorisers.csv`` (one row per mesh and kind: seconds of each and their
@@ -21,7 +21,7 @@ import msk
 from msk import qp
 from msk.io import atomic_path
 from msk.kernel import tmax
-from msk.timing import resized
+from msk.repro.timing import resized
 
 SIZES = [2000, 6000, 12000, None]      # None: the bunny as it comes
 KINDS = ["prebiharmonic", "biharmonic"]

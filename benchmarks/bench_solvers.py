@@ -87,7 +87,7 @@ def main() -> None:
 def _results(summary: pd.DataFrame, extra: pd.DataFrame, csv_path, md_path) -> None:
     """One tidy table: a row per (kind, scale) of medians and speed-ups (measure "speedup"), then
     the family, refinement and peak-memory rows; Markdown beside it (the memory rows apart)."""
-    from msk.workflow import write_table
+    from msk.repro.workflow import write_table
 
     table = pd.concat([summary.assign(measure="speedup"), extra], ignore_index=True)
     table = table[["measure"] + [c for c in table.columns if c != "measure"]]

@@ -2,7 +2,7 @@
 
 For each pair (source, target with the source's connectivity, true map = identity), descriptor
 kind and landmark count k (the first k of the source's farthest points), every source vertex goes
-to the target vertex with the nearest descriptor (``msk.correspondence.nearest``); the geodesic
+to the target vertex with the nearest descriptor (``msk.matching.nearest``); the geodesic
 error on the target (``msk.evaluate``: potpourri3d's exact edge-flip geodesics) over
 sqrt(target area) is measured on the same ``sample`` source vertices for every kind and k.
 """
@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from msk.correspondence import NORMALISE, THRESHOLDS, evaluate, nearest, normalised_columns
-from msk.workflow import load_saved_mesh, save_figure, start_log, write_table
+from msk.matching import NORMALISE, THRESHOLDS, evaluate, nearest, normalised_columns
+from msk.repro.workflow import load_saved_mesh, save_figure, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 p = snakemake.params  # noqa: F821

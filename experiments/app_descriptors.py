@@ -1,7 +1,7 @@
 """Rule app_descriptors: the multiscale descriptors of one shape for one kind, unnormalised.
 
 One job per (shape, descriptor kind): columns ``i * s + j`` are landmark i at scale j
-(``msk.correspondence.descriptor_times``); the landmarks are those of the shape's pair
+(``msk.matching.descriptor_times``); the landmarks are those of the shape's pair
 (the source's farthest points, the same ids on the target).
 """
 
@@ -10,9 +10,9 @@ import time
 
 import numpy as np
 
-from msk.correspondence import descriptor_times, descriptors
 from msk.io import atomic_path
-from msk.workflow import load_saved_mesh, start_log
+from msk.matching import descriptor_times, descriptors
+from msk.repro.workflow import load_saved_mesh, start_log
 
 log = start_log(snakemake)  # noqa: F821
 kind = snakemake.wildcards.descriptor  # noqa: F821

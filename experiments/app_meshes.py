@@ -3,7 +3,7 @@
 Pairs (source, target) share their connectivity, so the true map is the vertex identity:
 - the human at rest and each of its poses, optionally remeshed isotropically (pymeshlab) to a
   target edge length; the poses' vertices are then placed at the same barycentric positions in
-  the posed triangles (``msk.variants.transfer`` of the posed coordinates);
+  the posed triangles (``msk.transfer.transfer`` of the posed coordinates);
 - a second shape and a copy bent near-isometrically (``msk.variants.bent``).
 Landmarks: farthest point sampling on each source (``msk.farthest_points``, seeded), the same
 vertex ids on the target; the first k of them are the k-landmark set (nested sets).
@@ -15,7 +15,8 @@ import pandas as pd
 import msk
 from msk import variants
 from msk.mesh import Mesh
-from msk.workflow import save_mesh, start_log, write_json, write_table
+from msk.repro.workflow import save_mesh, start_log, write_json, write_table
+from msk.transfer import transfer
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821
@@ -30,7 +31,7 @@ if cfg["poses"]:
     meshes["human"] = source
 for k in cfg["poses"]:
     posed = msk.load_mesh(f"human-pose-{k}")
-    V = posed.V if source is rest else variants.transfer(posed.V, rest, source)
+    V = posed.V if source is rest else transfer(posed.V, rest, source)
     meshes[f"human-pose-{k}"] = Mesh(V, source.F, name=f"{source.name}-pose-{k}")
 second = cfg["second"]
 shape = msk.load_mesh(second["mesh"])

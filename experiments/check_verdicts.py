@@ -3,7 +3,7 @@
 import pandas as pd
 
 from msk.io import atomic_path
-from msk.workflow import start_log, verdict_regressions
+from msk.repro.workflow import start_log, verdict_regressions
 
 log = start_log(snakemake)  # noqa: F821
 baseline = pd.read_csv(snakemake.input.baseline)  # noqa: F821

@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from msk.workflow import load_saved_mesh, start_log, write_table
+from msk.repro.workflow import load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 rows = [load_saved_mesh(path).summary() for path in snakemake.input]  # noqa: F821

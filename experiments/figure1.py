@@ -5,7 +5,7 @@ import pandas as pd
 from msk.certificate import SUPPORT_TOL
 from msk.datasets import DATASETS
 from msk.render import figure_grid, render
-from msk.workflow import load_kernel, load_saved_mesh, start_log, write_table
+from msk.repro.workflow import load_kernel, load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 mesh = load_saved_mesh(snakemake.input.mesh)  # noqa: F821

@@ -6,8 +6,8 @@ from matplotlib.figure import Figure
 
 from msk.certificate import SUPPORT_TOL
 from msk.kernel import kernel
+from msk.repro.workflow import save_figure, start_log, write_table
 from msk.shapes import Path1D
-from msk.workflow import save_figure, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

@@ -2,7 +2,7 @@
 
 from msk.datasets import DATASETS
 from msk.render import figure_grid, render
-from msk.workflow import load_kernel, load_saved_mesh, start_log
+from msk.repro.workflow import load_kernel, load_saved_mesh, start_log
 
 log = start_log(snakemake)  # noqa: F821
 size = snakemake.params.size  # noqa: F821

@@ -11,9 +11,9 @@ import pandas as pd
 
 from msk.datasets import DATASETS
 from msk.render import figure_grid, render
-from msk.robustness import load_family
-from msk.variants import closest_points
-from msk.workflow import load_kernel, load_saved_mesh, start_log
+from msk.repro.robustness import load_family
+from msk.repro.workflow import load_kernel, load_saved_mesh, start_log
+from msk.transfer import closest_points
 
 log = start_log(snakemake)  # noqa: F821
 size = (snakemake.params.size, snakemake.params.size)  # noqa: F821

@@ -4,9 +4,9 @@ On the model scaled to unit area, the heat kernel H_t(., y) at each t of the con
 spectral sum, truncated below 1e-6, one set of eigenpairs for all t). Its support is where
 H >= ``heat_threshold`` times its maximum (the heat kernel is nowhere exactly zero). For P_t and
 B_t, the scale t / t_max whose support area (where |K| > the solvers' support tolerance) matches
-the heat support's is found by a bracketed search on log(scale) (:func:`msk.centring.matched_kernel`).
+the heat support's is found by a bracketed search on log(scale) (:func:`msk.repro.centring.matched_kernel`).
 
-Measured for each kernel by :func:`msk.centring.centring`, lengths relative to the radius of a
+Measured for each kernel by :func:`msk.repro.centring.centring`, lengths relative to the radius of a
 disc of the (matched) support area: the drift from y of its maximum and of its half-maximum
 centroid, and the circularity of its isolines about y (std / mean of the geodesic distance from y
 along each isoline; 0 for geodesic circles about y).
@@ -16,11 +16,11 @@ import numpy as np
 import pandas as pd
 
 from msk import variants
-from msk.centring import centring, matched_kernel, support_area
 from msk.datasets import DATASETS
 from msk.render import figure_grid, render
+from msk.repro.centring import centring, matched_kernel, support_area
+from msk.repro.workflow import load_saved_mesh, start_log, write_table
 from msk.spectral import heat_kernel_family
-from msk.workflow import load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

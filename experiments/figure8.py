@@ -1,7 +1,7 @@
 """Rule figure8: how well descriptor curves for one landmark z tell points apart (Figure 8).
 
 z is the shape's first landmark; the points are spread by farthest point sampling (seeded) and
-exclude z. For each descriptor, ``msk.correspondence.curve_separation`` of the raw curves
+exclude z. For each descriptor, ``msk.matching.curve_separation`` of the raw curves
 ``B_t(x, z)`` (t/t_max linear in [0.001, 1]), ``H_t(x, z)`` (t log-spaced in [0.001, 1], unit
 area) and of the single value ``G(x, z)/G(z, z)``: the smallest distance between two points'
 curves over the median curve norm, and the pairs closer than ``close`` of it.
@@ -14,11 +14,11 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from msk.colormap import paper_colors
-from msk.correspondence import curve_separation
 from msk.datasets import DATASETS
 from msk.geodesic import farthest_points
+from msk.matching import curve_separation
 from msk.render import render
-from msk.workflow import load_saved_mesh, save_figure, start_log, write_table
+from msk.repro.workflow import load_saved_mesh, save_figure, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 p = snakemake.params  # noqa: F821

@@ -10,10 +10,10 @@ import json
 
 import numpy as np
 
-from msk.correspondence import NORMALISE, nearest, normalised_columns
 from msk.datasets import DATASETS
+from msk.matching import NORMALISE, nearest, normalised_columns
 from msk.render import figure_grid, render
-from msk.workflow import load_saved_mesh, start_log
+from msk.repro.workflow import load_saved_mesh, start_log
 
 log = start_log(snakemake)  # noqa: F821
 p = snakemake.params  # noqa: F821

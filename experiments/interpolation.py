@@ -18,7 +18,7 @@ import msk
 from msk.datasets import DATASETS
 from msk.interpolation import interpolate
 from msk.render import figure_grid, render
-from msk.workflow import start_log, write_table
+from msk.repro.workflow import start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

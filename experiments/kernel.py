@@ -1,7 +1,7 @@
 """Rule kernel: one kernel column K_t(., y) on a prepared mesh, cached as .npz."""
 
 from msk.kernel import kernel
-from msk.workflow import load_saved_mesh, save_kernel, start_log
+from msk.repro.workflow import load_saved_mesh, save_kernel, start_log
 
 log = start_log(snakemake)  # noqa: F821
 w = snakemake.wildcards  # noqa: F821

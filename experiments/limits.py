@@ -10,8 +10,8 @@ import pandas as pd
 from msk import qp
 from msk.certificate import certify
 from msk.kernel import tmax
+from msk.repro.workflow import load_saved_mesh, start_log, write_table
 from msk.spectral import global_biharmonic_kernel
-from msk.workflow import load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

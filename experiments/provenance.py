@@ -1,6 +1,6 @@
 """Rule provenance: commit, config, date, machine and versions beside results/ and paper_figures/."""
 
-from msk.workflow import provenance, start_log, write_json
+from msk.repro.workflow import provenance, start_log, write_json
 
 log = start_log(snakemake)  # noqa: F821
 record = provenance(dict(snakemake.params.config))  # noqa: F821

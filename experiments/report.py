@@ -10,7 +10,7 @@ from pathlib import Path
 import pandas as pd
 
 from msk.io import atomic_path
-from msk.workflow import VERDICTS, start_log, write_table
+from msk.repro.workflow import VERDICTS, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 RESULTS = Path(snakemake.params.results)  # noqa: F821

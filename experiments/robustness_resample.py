@@ -8,7 +8,7 @@ vertices lie on the old edges and quadric decimation turns those into zero-area 
 from msk import variants
 from msk.datasets import load_mesh
 from msk.mesh import Mesh
-from msk.workflow import save_mesh, start_log
+from msk.repro.workflow import save_mesh, start_log
 
 log = start_log(snakemake)  # noqa: F821
 base, n = snakemake.wildcards.base, int(snakemake.wildcards.n)  # noqa: F821

@@ -9,7 +9,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from msk.io import atomic_path
-from msk.workflow import save_figure, start_log, write_table
+from msk.repro.workflow import save_figure, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 experiment = snakemake.wildcards.experiment  # noqa: F821

@@ -9,8 +9,9 @@ import numpy as np
 import pandas as pd
 
 from msk import variants
-from msk.robustness import save_family, support_outside, variant_family
-from msk.workflow import load_kernel, load_saved_mesh, start_log, write_table
+from msk.certificate import SUPPORT_TOL
+from msk.repro.robustness import save_family, support_outside, variant_family
+from msk.repro.workflow import load_kernel, load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 shard = snakemake.params.shard  # noqa: F821
@@ -40,7 +41,7 @@ def make_variant():
     if kind == "submesh":
         # the union of the supports at scale `around`, with its 2-ring: the exact partial model
         around = [values for values, meta in references if np.isclose(meta["scale"], spec["around"])]
-        support = np.any([np.abs(v) > 1e-7 for v in around], axis=0)
+        support = np.any([np.abs(v) > SUPPORT_TOL for v in around], axis=0)
         return variants.submesh_around(original, support, spec["rings"])
     if kind == "cut":
         # remeshed at the part's own mean edge length, so that only the connectivity changes

@@ -5,7 +5,7 @@ import pandas as pd
 
 from msk.errors import SolverError
 from msk.kernel import kernel
-from msk.workflow import load_saved_mesh, start_log, write_table
+from msk.repro.workflow import load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

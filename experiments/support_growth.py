@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from msk.kernel import kernels
-from msk.workflow import load_saved_mesh, start_log, write_table
+from msk.repro.workflow import load_saved_mesh, start_log, write_table
 
 log = start_log(snakemake)  # noqa: F821
 cfg = snakemake.params.cfg  # noqa: F821

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from msk.io import atomic_path
-from msk.workflow import save_figure, start_log, write_table
+from msk.repro.workflow import save_figure, start_log, write_table
 
 # The paper's Table 1 (seconds; MATLAB + MOSEK, 3.06 GHz Intel T9900 laptop, single thread).
 # Columns t_max/4, /16, /64, /256 (kernels) and t = 1/4 ... 1/256 on unit area (heat); None: ">600"

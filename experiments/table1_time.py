@@ -1,6 +1,6 @@
 """Rule table1_time: every Table 1 method on one mesh, in this one process (one job per mesh).
 
-The mesh is one shape brought to about ``n`` vertices (:func:`msk.timing.resized`): the shape
+The mesh is one shape brought to about ``n`` vertices (:func:`msk.repro.timing.resized`): the shape
 itself or its midpoint subdivision where that is within 1 % of ``n``, else its isotropic
 remeshing (well-shaped triangles at every size, so the series varies the size, not the shape).
 On it, for t = t_max/4 ... t_max/256, P_t and B_t by ``solver="auto"``, ``"clarabel"`` and
@@ -9,7 +9,7 @@ On it, for t = t_max/4 ... t_max/256, P_t and B_t by ``solver="auto"``, ``"clara
 adjacency are built before any timing (the paper does not time the Laplacian either); t_max of
 B_t is computed once per centre and timed on its own (method ``tmax``).
 
-Every call runs in a forked child of this process (:func:`msk.timing.timed_call`), timed inside
+Every call runs in a forked child of this process (:func:`msk.repro.timing.timed_call`), timed inside
 it, and is killed at the cap (``cap_seconds``): it is then recorded with status ``over cap`` like
 the paper's ">600"; the calls that cost at least as much (the same method at the other centres,
 the heat kernel by expm at larger t, by the spectral sum at smaller t, the same whole-mesh solver
@@ -25,10 +25,10 @@ import numpy as np
 import pandas as pd
 
 import msk
-from msk.kernel import kernel, t_min, tmax
+from msk.kernel import kernel, tmax, tmin
+from msk.repro.timing import resized, timed_call
+from msk.repro.workflow import start_log, write_table
 from msk.spectral import heat_kernel
-from msk.timing import resized, timed_call
-from msk.workflow import start_log, write_table
 
 KIND_SOLVERS = ["auto", "clarabel", "cvxpy:CLARABEL"]
 
@@ -77,7 +77,7 @@ for kind in ("prebiharmonic", "biharmonic"):
     for solver in KIND_SOLVERS:
         kernel(small, small.n_vertices // 2, kind, scale=0.05, solver=solver)
     top = t_max[centres[0]] if kind == "biharmonic" else mesh.area
-    kernel(mesh, centres[0], kind, t=max(min(cfg["scales"]) * top, 1.01 * t_min(mesh, centres[0], kind)),
+    kernel(mesh, centres[0], kind, t=max(min(cfg["scales"]) * top, 1.01 * tmin(mesh, centres[0], kind)),
            t_max=top)
 for method in ("expm", "spectral"):
     heat_kernel(small, small.n_vertices // 2, 0.01, method=method)

@@ -2,17 +2,16 @@
 
 Rustamov, "Multiscale Biharmonic Kernels", Computer Graphics Forum 30(5), SGP 2011.
 Importing msk loads only numpy and scipy; solvers and pymeshlab load when first used.
-``msk.correspondence`` is the function (the module of the same name is
-``sys.modules["msk.correspondence"]``; ``from msk.correspondence import ...`` works as usual).
+The library is the modules of this package; ``msk.repro`` holds the reproduction's helpers.
 """
 
-from msk.correspondence import correspondence, descriptors, evaluate, separation
 from msk.datasets import DATASETS, load_mesh
 from msk.errors import DatasetError, KernelError, MeshError, SolverError
 from msk.geodesic import farthest_points
 from msk.interpolation import interpolate
 from msk.io import read_mesh, write_ply, write_values
 from msk.kernel import Kernel, biharmonic_kernel, kernel, kernels, prebiharmonic_kernel, tmax
+from msk.matching import correspondence, descriptors, evaluate, separation
 from msk.mesh import Mesh
 from msk.operators import cotan_laplacian, face_areas, vertex_areas
 from msk.render import render

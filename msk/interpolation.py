@@ -16,8 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from msk.checks import check_vertices
 from msk.errors import KernelError
-from msk.kernel import check_vertices
+from msk.kernel import kernel as one_kernel
+from msk.kernel import kernels
+from msk.spectral import global_biharmonic_kernel, heat_kernel
 
 KERNELS = ("prebiharmonic", "biharmonic", "heat", "global-biharmonic")
 SINGULAR_CONDITION = 1e12   # cond(M) above this: the anchors' values cannot be trusted
@@ -137,9 +140,6 @@ def _anchors(mesh, anchors) -> np.ndarray:
 
 def _columns(mesh, anchors, kernel, scale, t, n_jobs) -> tuple[np.ndarray, float | None]:
     """(n, m) kernel columns at the anchors, and the t used (see :class:`Interpolation`)."""
-    from msk.kernel import kernel as one_kernel
-    from msk.kernel import kernels
-    from msk.spectral import global_biharmonic_kernel, heat_kernel
 
     m = len(anchors)
     if kernel not in KERNELS:

@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from msk import qp
+from msk import local, qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
+from msk.checks import check_kind, check_vertex
 from msk.errors import KernelError, SolverError
+from msk.spectral import global_biharmonic_kernel
 
-KINDS = ("prebiharmonic", "biharmonic")
 FORMULATIONS = ("nonneg", "exact")
 FALLBACK = "clarabel"
 
@@ -65,16 +66,15 @@ class Kernel:
 
 def tmax(mesh, y: int, kind: str) -> float:
     """The scale at which the L1 budget stops binding: Area for P_t, sum w|G(.,y)|/G(y,y) for B_t."""
-    _check_kind(kind)
+    check_kind(kind)
     check_vertex(y, mesh.n_vertices)
     if kind == "prebiharmonic":
         return float(mesh.area)
-    from msk.spectral import global_biharmonic_kernel
 
     return global_biharmonic_kernel(mesh, y).t_max
 
 
-def t_min(mesh, y: int, kind: str) -> float:
+def tmin(mesh, y: int, kind: str) -> float:
     """Smallest feasible budget: w_y for P_t (f = e_y), 2 w_y for B_t (the rest must carry -w_y)."""
     return (1.0 if kind == "prebiharmonic" else 2.0) * float(mesh.vertex_areas[y])
 
@@ -107,7 +107,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
 
     ``t_max`` may pass a precomputed ``tmax(mesh, y, kind)`` to skip its solve.
     """
-    _check_kind(kind)
+    check_kind(kind)
     y = check_vertex(y, mesh.n_vertices)
     if kind == "biharmonic":
         formulation = "exact"
@@ -122,7 +122,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
             raise KernelError(f"scale must be > 0 (scale = t / t_max), got {scale}")
         t = float(scale) * t_max
     t = float(t)
-    lowest = t_min(mesh, y, kind)
+    lowest = tmin(mesh, y, kind)
     if not t >= lowest:
         raise KernelError(f"t = {t:.6g} is below the smallest feasible budget {lowest:.6g} for "
                           f"{kind} at vertex {y} (scale {lowest / t_max:.3g}); valid t >= {lowest:.6g}")
@@ -140,7 +140,6 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
     """``solver="auto"``: the closed form for t >= t_max, else the local solver of
     :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre), else Clarabel on
     the whole mesh (with the faster factoriser for its size, :func:`msk.qp.clarabel_for`)."""
-    from msk import local
 
     scale = t / t_max
     if scale >= 1.0:
@@ -191,7 +190,6 @@ def _polish(problem: qp.Problem, f):
     few vertices; from there the active set needs two to five steps. Returns ``(f, certificate,
     info)`` or None if ``f`` is not finite or the steps do not certify.
     """
-    from msk import local
 
     if not np.all(np.isfinite(f)):
         return None
@@ -210,7 +208,6 @@ def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
     if kind == "prebiharmonic":
         values = np.ones(mesh.n_vertices)
     else:
-        from msk.spectral import global_biharmonic_kernel
 
         values = global_biharmonic_kernel(mesh, y).limit
     seconds = time.perf_counter() - start
@@ -218,18 +215,6 @@ def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
                          zero_mean=kind == "biharmonic", formulation=formulation)
     cert = certify_problem(problem, values)
     return Kernel(values, kind, y, t, t / t_max, t_max, "limit", formulation, seconds, cert)
-
-
-def _check_kind(kind: str) -> None:
-    if kind not in KINDS:
-        raise KernelError(f"unknown kind {kind!r}; choose one of {', '.join(KINDS)}")
-
-
-def check_vertex(y, n: int) -> int:
-    """``y`` as an int if it is a vertex index in 0..n-1, else :class:`KernelError`."""
-    if isinstance(y, bool) or not isinstance(y, int | np.integer) or not 0 <= y < n:
-        raise KernelError(f"vertex y = {y!r} is out of range; valid vertices are 0..{n - 1}")
-    return int(y)
 
 
 def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: str = "nonneg",
@@ -282,17 +267,3 @@ def _family_member(mesh, task, options) -> list[Kernel]:
         done[j] = previous = _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
                                    previous.formulation, previous)
     return [done[j] for j in range(len(scales))]
-
-
-def check_vertices(mesh, vertices, what: str = "vertex") -> np.ndarray:
-    """(k,) int64 vertex ids, checked: a non-empty 1D integer array within 0..n-1 (KernelError)."""
-    v = np.asarray(vertices)
-    n = mesh.n_vertices
-    if v.ndim != 1 or len(v) == 0 or not np.issubdtype(v.dtype, np.integer):
-        raise KernelError(f"{what}s must be a non-empty 1D array of vertex indices, got shape "
-                          f"{v.shape} and dtype {v.dtype}")
-    bad = np.flatnonzero((v < 0) | (v >= n))
-    if len(bad):
-        raise KernelError(f"{what} {bad[0]} = {v[bad[0]]} is out of range; valid vertices are "
-                          f"0..{n - 1}")
-    return v.astype(np.int64)

@@ -32,8 +32,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
+from msk.checks import check_vertex
 from msk.errors import KernelError
-from msk.kernel import check_vertex
 
 HEAT_METHODS = ("expm", "spectral")
 EXACT_DISTANCE_MAX_VERTICES = 5000   # exact biharmonic distance: one solve per vertex

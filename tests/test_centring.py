@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import msk
-from msk.centring import centring, isoline_distances, matched_kernel, support_area
 from msk.errors import KernelError
+from msk.repro.centring import centring, isoline_distances, matched_kernel, support_area
 
 CENTRE = 840           # (0.5, 0.5) on the 41 x 41 unit patch
 OFFSET_VERTEX = 1004   # (0.6, 0.5): four grid steps along x

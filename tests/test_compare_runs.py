@@ -1,16 +1,12 @@
-"""tools/compare_runs.py: two runs' tables and arrays compared, timings aside."""
+"""msk.repro.compare_runs: two runs' tables and arrays compared, timings aside."""
 
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-spec = importlib.util.spec_from_file_location(
-    "compare_runs", Path(__file__).parents[1] / "tools" / "compare_runs.py")
-compare_runs = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(compare_runs)
+from msk.repro import compare_runs
 
 
 def run(folder: Path, *, value=0.5, seconds=1.0, solve=2.0, table1_seconds=3.0) -> Path:

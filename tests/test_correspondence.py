@@ -1,4 +1,4 @@
-"""Descriptors, correspondence, its evaluation and the geodesic helper (msk.correspondence,
+"""Descriptors, correspondence, its evaluation and the geodesic helper (msk.matching,
 msk.geodesic)."""
 
 import numpy as np
@@ -6,7 +6,8 @@ import pytest
 
 import msk
 from msk import variants
-from msk.correspondence import (
+from msk.geodesic import farthest_points, pair_distances
+from msk.matching import (
     correspondence,
     curve_separation,
     descriptor_times,
@@ -16,7 +17,6 @@ from msk.correspondence import (
     normalised_columns,
     separation,
 )
-from msk.geodesic import farthest_points, pair_distances
 
 N_SCALES = 5
 

@@ -18,7 +18,7 @@ import msk
 from msk import meshlab
 from msk import variants as mv
 from msk.errors import MeshError
-from msk.timing import resized
+from msk.repro.timing import resized
 
 
 def fingerprint(mesh) -> str:

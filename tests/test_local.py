@@ -6,7 +6,7 @@ import pytest
 import msk
 from msk import local, qp
 from msk.certificate import certify
-from msk.kernel import kernel, kernels, t_min, tmax
+from msk.kernel import kernel, kernels, tmax, tmin
 
 CASES = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("biharmonic", "exact")]
 SCALES = [1 / 256, 1 / 64, 1 / 16, 1 / 4, 1 / 2]
@@ -37,7 +37,7 @@ def test_auto_is_the_whole_mesh_kernel(meshes, name, kind, formulation):
     t_max = tmax(mesh, y, kind)
     w = mesh.vertex_areas
     for scale in SCALES:
-        if scale * t_max < 1.5 * t_min(mesh, y, kind):
+        if scale * t_max < 1.5 * tmin(mesh, y, kind):
             continue                          # (nearly) infeasible on this mesh
         auto = kernel(mesh, y, kind, scale=scale, formulation=formulation, t_max=t_max)
         whole = kernel(mesh, y, kind, scale=scale, formulation=formulation, t_max=t_max,

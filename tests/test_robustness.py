@@ -1,4 +1,4 @@
-"""The robustness step (msk.robustness, variants.compare_variant) against theorems and hand counts:
+"""The robustness step (msk.repro.robustness) against theorems and hand counts:
 a kernel is invariant to rigid motions and, at the same t / t_max, to uniform scaling, with t
 scaling as an area (C6); on the vertex-sharing part around its support it is the whole-mesh kernel
 at the same t (C5); the uncovered support fraction of a grid is a count of its columns."""
@@ -9,7 +9,9 @@ import pytest
 import msk
 from msk import variants as mv
 from msk.kernel import kernel
-from msk.robustness import load_family, save_family, support_outside, variant_family
+from msk.repro import robustness
+from msk.repro.robustness import load_family, save_family, support_outside, variant_family
+from msk.transfer import closest_points
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +37,7 @@ def test_rigid_motion_and_scaling_leave_the_kernel_unchanged(patch):
             assert row["transfer"] == "variant -> original by vertex map"
             # t / t_max is kept; t is an area, so it scales by factor^2
             assert abs(row["variant_t"] / row["t"] / area_ratio - 1) < 1e-9
-            other = mv.compare_variant(patch, f, variant, k.values, on="variant")
+            other = robustness.compare_variant(patch, f, variant, k.values, on="variant")
             assert other["max_abs"] <= 1e-8 and other["transfer"] == "original -> variant by vertex map"
     with pytest.raises(ValueError, match="same"):
         variant_family(patch, refs, mv.rigid(patch, seed=1), 840, same="area")
@@ -68,14 +70,14 @@ def test_compare_variant_by_closest_point_on_a_decimation():
     cow = msk.load_mesh("cow")
     coarse = mv.decimated(cow, 1000)
     f = cow.V @ np.array([0.3, -1.0, 0.5])
-    got = mv.compare_variant(cow, f, coarse, coarse.mesh.V @ np.array([0.3, -1.0, 0.5]), on="variant",
+    got = robustness.compare_variant(cow, f, coarse, coarse.mesh.V @ np.array([0.3, -1.0, 0.5]), on="variant",
                              by="closest point")
     # a linear function carried by closest point differs by at most |a| times the surface distance
-    distance = mv.closest_points(cow, coarse.mesh.V)[2].max()
+    distance = closest_points(cow, coarse.mesh.V)[2].max()
     assert got["max_abs"] <= np.linalg.norm([0.3, -1.0, 0.5]) * distance + 1e-12
     assert got["transfer"] == "original -> variant by closest point"
     with pytest.raises(ValueError, match="on must be"):
-        mv.compare_variant(cow, f, coarse, f, on="both")
+        robustness.compare_variant(cow, f, coarse, f, on="both")
 
 
 def test_family_file_round_trip(tmp_path, patch):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import msk
-from msk.timing import resized, timed_call
+from msk.repro.timing import resized, timed_call
 
 
 def test_timed_call_returns_the_childs_result_and_time():

@@ -8,6 +8,8 @@ import pytest
 import msk
 from msk import variants as mv
 from msk.kernel import prebiharmonic_kernel
+from msk.repro.robustness import compare
+from msk.transfer import closest_points, match_vertex, transfer
 
 
 @pytest.fixture(scope="module")
@@ -163,9 +165,9 @@ def test_kernel_on_the_submesh_around_its_support_is_the_same(cow):
     v = mv.submesh_around(cow, whole.support, 2)
     assert v.mesh.n_vertices < cow.n_vertices / 3
     assert np.array_equal(v.mesh.V, cow.V[v.vertex_map])
-    y_part = mv.match_vertex(y, cow, v.mesh, v.vertex_map)
+    y_part = match_vertex(y, cow, v.mesh, v.vertex_map)
     piece = prebiharmonic_kernel(v.mesh, y_part, t=t, solver="clarabel")
-    back = mv.transfer(piece.values, v.mesh, cow, vertex_map=v.inverse_map(cow.n_vertices))
+    back = transfer(piece.values, v.mesh, cow, vertex_map=v.inverse_map(cow.n_vertices))
     outside = v.inverse_map(cow.n_vertices) < 0
     back[outside] = 0.0
     assert np.abs(back - whole.values).max() <= 1e-6
@@ -201,7 +203,7 @@ def test_closest_points_match_brute_force():
     mesh = msk.sphere(2)
     rng = np.random.default_rng(0)
     points = rng.normal(size=(150, 3)) * rng.uniform(0.3, 1.6, size=(150, 1))
-    faces, bary, distance = mv.closest_points(mesh, points)
+    faces, bary, distance = closest_points(mesh, points)
     assert np.all(bary >= -1e-12) and np.allclose(bary.sum(axis=1), 1)
     q = np.einsum("pc,pcd->pd", bary, mesh.V[mesh.F[faces]])
     assert np.allclose(np.linalg.norm(points - q, axis=1), distance)
@@ -213,35 +215,35 @@ def test_transfer_reproduces_linear_functions_on_the_plane():
     f = _linear(patch.V)
     coarse = mv.decimated(patch, 300, seed=0).mesh
     assert np.abs(coarse.V[:, 2]).max() < 1e-12                     # still planar
-    assert np.abs(mv.transfer(f, patch, coarse) - _linear(coarse.V)).max() < 1e-12
+    assert np.abs(transfer(f, patch, coarse) - _linear(coarse.V)).max() < 1e-12
     # back to the fine patch: exact where the fine vertex lies on the coarse surface
-    inside = mv.closest_points(coarse, patch.V)[2] < 1e-12
+    inside = closest_points(coarse, patch.V)[2] < 1e-12
     assert inside.mean() > 0.8
-    back = mv.transfer(_linear(coarse.V), coarse, patch)
+    back = transfer(_linear(coarse.V), coarse, patch)
     assert np.abs(back - f)[inside].max() < 1e-12
     remeshed = mv.plane_cut(patch, [1, 1, 0], 0.9, remesh=True, target_edge=0.04).mesh
-    assert np.abs(mv.transfer(f, patch, remeshed) - _linear(remeshed.V)).max() < 1e-9
+    assert np.abs(transfer(f, patch, remeshed) - _linear(remeshed.V)).max() < 1e-9
 
 
 def test_transfer_through_the_vertex_map_is_exact(cow):
     f = np.random.default_rng(1).normal(size=cow.n_vertices)
     noisy = mv.noisy(cow, 0.3, seed=0)
-    assert np.array_equal(mv.transfer(f, cow, noisy.mesh, vertex_map=noisy.vertex_map), f)
+    assert np.array_equal(transfer(f, cow, noisy.mesh, vertex_map=noisy.vertex_map), f)
     # cut part: mapped vertices exact, new vertices (on original edges) reproduce linear functions
     cut = mv.plane_cut(cow, PLANE, float(cow.V.mean(axis=0) @ PLANE))
     old = cut.vertex_map >= 0
-    moved = mv.transfer(f, cow, cut.mesh, vertex_map=cut.vertex_map)
+    moved = transfer(f, cow, cut.mesh, vertex_map=cut.vertex_map)
     assert np.array_equal(moved[old], f[cut.vertex_map[old]])
-    g = mv.transfer(_linear(cow.V), cow, cut.mesh, vertex_map=cut.vertex_map)
+    g = transfer(_linear(cow.V), cow, cut.mesh, vertex_map=cut.vertex_map)
     assert np.abs(g - _linear(cut.mesh.V)).max() < 1e-7
-    both = mv.transfer(np.stack([f, 2 * f], 1), cow, noisy.mesh, vertex_map=noisy.vertex_map)
+    both = transfer(np.stack([f, 2 * f], 1), cow, noisy.mesh, vertex_map=noisy.vertex_map)
     assert both.shape == (cow.n_vertices, 2) and np.array_equal(both[:, 1], 2 * f)
 
 
 def test_round_trip_through_a_decimation(bunny10k):
     f = _linear(bunny10k.V)
     coarse = mv.decimated(bunny10k, 1500).mesh
-    back = mv.transfer(mv.transfer(f, bunny10k, coarse), coarse, bunny10k)
+    back = transfer(transfer(f, bunny10k, coarse), coarse, bunny10k)
     # error bounded by |a| times the distance between the surfaces: small against the range
     assert np.abs(back - f).max() < 0.02 * np.ptp(f)
 
@@ -249,10 +251,10 @@ def test_round_trip_through_a_decimation(bunny10k):
 def test_match_vertex(cow):
     cut = mv.plane_cut(cow, PLANE, float(cow.V.mean(axis=0) @ PLANE))
     y = int(cut.vertex_map[100])
-    assert mv.match_vertex(y, cow, cut.mesh, cut.vertex_map) == 100
-    assert np.array_equal(cut.mesh.V[mv.match_vertex(y, cow, cut.mesh)], cow.V[y])
+    assert match_vertex(y, cow, cut.mesh, cut.vertex_map) == 100
+    assert np.array_equal(cut.mesh.V[match_vertex(y, cow, cut.mesh)], cow.V[y])
     noisy = mv.noisy(cow, 0.1, seed=0)
-    assert mv.match_vertex(7, cow, noisy.mesh, noisy.vertex_map) == 7
+    assert match_vertex(7, cow, noisy.mesh, noisy.vertex_map) == 7
 
 
 # ---- exact controls and deformations ----------------------------------------------------------
@@ -307,11 +309,11 @@ def test_compare_identical_and_hand_computed():
     rng = np.random.default_rng(2)
     a = np.concatenate([[1.0], rng.uniform(0, 1, 20), np.zeros(10)])
     w = rng.uniform(0.5, 2, len(a))
-    same = mv.compare(a, a, w)
+    same = compare(a, a, w)
     assert same["max_abs"] == 0 and same["rms"] == 0 and same["iou"] == 1
     assert abs(same["correlation"] - 1) < 1e-12
     # w = (1, 1, 2), a = (1, 0.5, 0), b = (1, 0, 0): computed by hand
-    got = mv.compare([1, 0.5, 0], [1, 0, 0], [1, 1, 2])
+    got = compare([1, 0.5, 0], [1, 0, 0], [1, 1, 2])
     assert got["max_abs"] == 0.5
     assert abs(got["rms"] - 0.25) < 1e-15                  # sqrt(1 * 0.25 / 4)
     assert got["iou"] == 0.5                               # supports {0, 1} and {0}: 1 / 2

@@ -1,9 +1,9 @@
-"""The CI check that claim verdicts do not regress (msk.workflow.verdict_regressions)."""
+"""The CI check that claim verdicts do not regress (msk.repro.workflow.verdict_regressions)."""
 
 import pandas as pd
 import pytest
 
-from msk.workflow import verdict_regressions
+from msk.repro.workflow import verdict_regressions
 
 
 def claims(**verdicts):

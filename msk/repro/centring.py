@@ -15,9 +15,10 @@ from __future__ import annotations
 import numpy as np
 
 from msk.certificate import SUPPORT_TOL
+from msk.checks import check_vertex
 from msk.errors import KernelError
 from msk.geodesic import pair_distances
-from msk.kernel import Kernel, check_vertex, kernel, t_min, tmax
+from msk.kernel import Kernel, kernel, tmax, tmin
 
 
 def support_area(mesh, values, threshold: float | None = None) -> float:
@@ -45,7 +46,7 @@ def matched_kernel(mesh, y: int, kind: str, area: float, *, tol: float = 0.03,
     if not 0 < area <= mesh.area * (1 + 1e-9):
         raise KernelError(f"area must be in (0, mesh area = {mesh.area:.6g}], got {area}")
     t_max = tmax(mesh, y, kind)
-    lo = (np.log(t_min(mesh, y, kind) / t_max * (1 + 1e-9)), np.log(mesh.vertex_areas[y]))
+    lo = (np.log(tmin(mesh, y, kind) / t_max * (1 + 1e-9)), np.log(mesh.vertex_areas[y]))
     hi = (0.0, np.log(mesh.area))
     best = None
     for _ in range(steps):

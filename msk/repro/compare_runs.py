@@ -1,6 +1,6 @@
 """Compare two runs of the workflow: are their tables and generated meshes the same, timings aside?
 
-Usage: python tools/compare_runs.py RUN_A RUN_B   (each a run's work folder, e.g. work/smoke of two
+Usage: python -m msk.repro.compare_runs RUN_A RUN_B   (each a run's work folder, e.g. work/smoke of two
 clones; its results/ folder is read too). Exit 1 and one line per difference if any.
 
 Compared: every ``.csv`` under the two folders, without the columns that hold times

@@ -17,9 +17,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import pdist
 
+from msk.checks import check_vertices
 from msk.errors import KernelError
 from msk.geodesic import pair_distances
-from msk.kernel import check_vertices
+from msk.kernel import kernels, tmax, tmin
+from msk.spectral import global_biharmonic_kernel, heat_kernel_family
 
 DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
 # Per-scale normalisation: each descriptor column divided by its area-weighted RMS on its own
@@ -32,7 +34,7 @@ DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
 # column per landmark, mixed: left as the paper's G(x, z) / G(z, z)).
 NORMALISE = {"biharmonic": True, "heat": False, "global-biharmonic": False}
 THRESHOLDS = np.linspace(0.0, 0.25, 26)    # error grid of the cumulative curve (sqrt-area units)
-MIN_BUDGET_FACTOR = 1.05                   # B_t budgets are at least this times t_min = 2 w_z
+MIN_BUDGET_FACTOR = 1.05                   # B_t budgets are at least this times tmin = 2 w_z
 
 
 def descriptor_times(kind: str, n_scales: int = 20) -> np.ndarray:
@@ -67,8 +69,8 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         Landmark vertices ``z_i``.
     kind : {"biharmonic", "heat", "global-biharmonic"}
         ``B_t(x, z)`` at the scales of :func:`descriptor_times`, by :func:`msk.kernels`; on a
-        coarse mesh the smallest budgets can fall below ``t_min(z) = 2 w_z`` (the smallest
-        feasible), so every scale is raised to at least ``MIN_BUDGET_FACTOR t_min(z) / t_max(z)``
+        coarse mesh the smallest budgets can fall below ``tmin(z) = 2 w_z`` (the smallest
+        feasible), so every scale is raised to at least ``MIN_BUDGET_FACTOR tmin(z) / t_max(z)``
         (the largest over the landmarks), where B_t is a spike at z either way. ``H_t(x, z)``
         of the unit-area mesh by the spectral method, eigenpairs computed once per mesh: t =
         0.001 needs about 1,100 of them whatever the mesh size, 4 minutes by eigsh on 3,000
@@ -91,8 +93,6 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         Unnormalised values are dimensionless for B_t and G (1 at z), densities on the unit-area
         mesh for the heat kernel.
     """
-    from msk.kernel import kernels, t_min, tmax
-    from msk.spectral import global_biharmonic_kernel, heat_kernel_family
 
     times = descriptor_times(kind, n_scales)
     landmarks = check_vertices(mesh, landmarks, "landmark").tolist()
@@ -102,7 +102,7 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         D = np.column_stack([h.values for z in landmarks
                              for h in heat_kernel_family(mesh, z, times, method="spectral")])
     else:
-        lowest = max(MIN_BUDGET_FACTOR * t_min(mesh, z, kind) / tmax(mesh, z, kind)
+        lowest = max(MIN_BUDGET_FACTOR * tmin(mesh, z, kind) / tmax(mesh, z, kind)
                      for z in landmarks)
         families = kernels(mesh, landmarks, np.maximum(times, lowest), kind, solver=solver,
                            n_jobs=n_jobs, progress=False)
