@@ -47,6 +47,14 @@ class Certificate:
         return asdict(self) | {"worst": self.worst}
 
 
+def gradient(L, w, f) -> np.ndarray:
+    """(n,) per-area gradient ``2 W^-1 L W^-1 L f`` of the objective ``f' L W^-1 L f``.
+
+    ``L`` (n, n) sparse, ``w`` (n,) vertex areas, ``f`` (n,); units of ``f`` per area^2.
+    """
+    return 2.0 * (L @ ((L @ f) / w)) / w
+
+
 def _hessian_diagonal(L, w) -> np.ndarray:
     """(n,) diagonal of the per-area Hessian 2 W^-1 L W^-1 L (units 1/area^2)."""
     return 2.0 * np.asarray(L.multiply(L) @ (1.0 / w)).ravel() / w
@@ -86,7 +94,7 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
     f = np.asarray(f, dtype=np.float64)
     w = np.asarray(w, dtype=np.float64)
     mass = float(np.abs(f) @ w)
-    g = 2.0 * (L @ ((L @ f) / w)) / w
+    g = gradient(L, w, f)
     others = np.ones(len(f), bool)
     others[k] = False
     support = others & (np.abs(f) > SUPPORT_TOL)

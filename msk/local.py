@@ -31,7 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from msk import qp
-from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
+from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 
 # support area / t measured with Clarabel (bunny, cow, sphere, patch): about 5.4 for P_t nonneg,
 # larger for the exact form (a thin negative fringe) and for B_t (a thin negative sea, 17 on the
@@ -158,7 +158,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         except (np.linalg.LinAlgError, ValueError, RuntimeError):
             f = None
             break
-        g = 2.0 * (L @ ((L @ f) / w)) / w
+        g = gradient(L, w, f)
         keep = active & (s * f > 0)
         keep[k] = True
         add = _additions(L, g, lam, mu, exact, active)
@@ -215,7 +215,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         info = {"method": "working-set", "iterations": solved, "part_vertices": len(near)}
         if cert.passed:
             break
-        g = 2.0 * (L @ ((L @ f) / w)) / w
+        g = gradient(L, w, f)
         support = np.abs(f) > SUPPORT_TOL
         grow = _additions(L, g, cert.lam, cert.mu, problem.formulation == "exact", support)
         if not grow.any():
