@@ -77,7 +77,7 @@ def _multipliers(f, g, others, zero_mean: bool, formulation: str) -> tuple[float
     return float(coef[0]), float(coef[1])
 
 
-def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
+def certify(L, w, y: int, t: float, f, *, zero_mean: bool, formulation: str,
             tolerance: float = TOLERANCE) -> Certificate:
     """Check the KKT conditions of the whole-mesh problem at ``f``.
 
@@ -85,7 +85,7 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
     ----------
     L : (n, n) sparse cotangent Laplacian
     w : (n,) vertex areas
-    k : index of y
+    y : vertex index of the centre
     t : L1 budget (absolute, units of area)
     f : (n,) candidate kernel
     zero_mean : True for B_t
@@ -96,7 +96,7 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
     mass = float(np.abs(f) @ w)
     g = gradient(L, w, f)
     others = np.ones(len(f), bool)
-    others[k] = False
+    others[y] = False
     support = others & (np.abs(f) > SUPPORT_TOL)
     lam, mu = _multipliers(f, g, others, zero_mean, formulation)
     # g has units 1/area^2; 1/Area^2 is its size for a smooth function spread over the whole
@@ -122,7 +122,7 @@ def certify(L, w, k: int, t: float, f, *, zero_mean: bool, formulation: str,
     budget_active = lam > 1e-6 * size
     complementarity = slack * lam / size
     cert = Certificate(
-        center=abs(f[k] - 1.0),
+        center=abs(f[y] - 1.0),
         integral=abs(float(w @ f)) / mass if zero_mean else 0.0,
         budget=max(budget_used - t, 0.0) / t,
         stationarity=stationarity, dual=dual, complementarity=complementarity,
@@ -134,5 +134,5 @@ def certify_problem(problem, f) -> Certificate:
     """:func:`certify` for a :class:`msk.qp.Problem`; a non-finite ``f`` fails (as zeros would)."""
     if not np.all(np.isfinite(f)):
         f = np.zeros(problem.n)
-    return certify(problem.L, problem.w, problem.k, problem.t, f,
+    return certify(problem.L, problem.w, problem.y, problem.t, f,
                    zero_mean=problem.zero_mean, formulation=problem.formulation)

@@ -32,13 +32,30 @@ class Kernel:
 
     Attributes
     ----------
-    values : (n,) float64, 1 at y
-    kind : "prebiharmonic" or "biharmonic"
-    y : vertex index of the centre
-    t : L1 budget (units of area); scale = t / t_max
-    solver : the solver that produced ``values`` ("limit" for the closed form at scale >= 1)
-    seconds : wall time of the solve
-    certificate : KKT residuals of the whole-mesh problem
+    values : (n,) float64
+        The kernel at every vertex (dimensionless), 1 at ``y``.
+    kind : str
+        "prebiharmonic" (P_t) or "biharmonic" (B_t).
+    y : int
+        Vertex index of the centre.
+    t : float
+        L1 budget ``sum_i w_i |f_i|`` (units of area).
+    scale : float
+        ``t / t_max`` (dimensionless; >= 1 gives the limit kernel).
+    t_max : float
+        The budget at which the L1 constraint stops binding (units of area; see :func:`tmax`).
+    solver : str
+        What produced ``values``: a name of :data:`msk.qp.SOLVERS` (with "+polish" when active-set
+        steps finished it), "local" (:mod:`msk.local`) or "limit" (the closed form at scale >= 1).
+    formulation : str
+        "nonneg" (the paper's f >= 0 form of P_t) or "exact" (the |f| form; always for B_t).
+    seconds : float
+        Wall time of the solve (s).
+    certificate : Certificate
+        KKT residuals of the whole-mesh problem at ``values`` (:mod:`msk.certificate`).
+    attempts : list of dict
+        One dict per solve tried (solver or method, status or iterations, seconds, worst residual);
+        empty for the limit kernel.
     """
 
     values: np.ndarray
@@ -131,7 +148,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
         return _auto(mesh, y, kind, t, t_max, formulation)
     if solver not in qp.SOLVERS:
         raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(qp.SOLVERS)}")
-    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
     return _certified_solve(problem, mesh, kind, scale, t_max, solver)
 
@@ -144,14 +161,15 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
     scale = t / t_max
     if scale >= 1.0:
         return _limit_kernel(mesh, y, kind, t, t_max, formulation)
-    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
     found = local.solve(mesh, problem, None if start is None else start.values,
                         None if start is None else start.t)
     if found is None:
         return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n))
-    return Kernel(found.f, kind, y, t, scale, t_max, "local", formulation, found.seconds,
-                  found.certificate, found.attempts)
+    return Kernel(values=found.f, kind=kind, y=y, t=t, scale=scale, t_max=t_max, solver="local",
+                  formulation=formulation, seconds=found.seconds, certificate=found.certificate,
+                  attempts=found.attempts)
 
 
 def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
@@ -169,15 +187,18 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
         attempts.append({"solver": name, "tight": tight, "status": sol.status,
                          "seconds": sol.seconds, "worst_residual": cert.worst})
         if cert.passed:
-            return Kernel(sol.f, kind, problem.k, problem.t, scale, t_max, name,
-                          problem.formulation, sol.seconds, cert, attempts)
+            return Kernel(values=sol.f, kind=kind, y=problem.y, t=problem.t, scale=scale,
+                          t_max=t_max, solver=name, formulation=problem.formulation,
+                          seconds=sol.seconds, certificate=cert, attempts=attempts)
         polished = _polish(problem, sol.f)
         if polished is not None:
             f, cert, info = polished
             attempts.append(info | {"worst_residual": cert.worst})
-            return Kernel(f, kind, problem.k, problem.t, scale, t_max, f"{name}+polish",
-                          problem.formulation, sol.seconds + info["seconds"], cert, attempts)
-    raise SolverError(f"no solver certified {kind} at vertex {problem.k}, t = {problem.t:.6g}: "
+            return Kernel(values=f, kind=kind, y=problem.y, t=problem.t, scale=scale,
+                          t_max=t_max, solver=f"{name}+polish", formulation=problem.formulation,
+                          seconds=sol.seconds + info["seconds"], certificate=cert,
+                          attempts=attempts)
+    raise SolverError(f"no solver certified {kind} at vertex {problem.y}, t = {problem.t:.6g}: "
                       + "; ".join(f"{a['solver']}{' (tight)' if a['tight'] else ''}: status "
                                   f"{a['status']}, worst KKT residual {a['worst_residual']:.2e}"
                                   for a in attempts))
@@ -194,7 +215,7 @@ def _polish(problem: qp.Problem, f):
     if not np.all(np.isfinite(f)):
         return None
     support = np.abs(f) > SUPPORT_TOL
-    support[problem.k] = True
+    support[problem.y] = True
     polished, _, info = local.active_set(problem, support, np.sign(f), patience=5, max_iter=10)
     if polished is None:
         return None
@@ -211,10 +232,11 @@ def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
 
         values = global_biharmonic_kernel(mesh, y).limit
     seconds = time.perf_counter() - start
-    problem = qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
                          zero_mean=kind == "biharmonic", formulation=formulation)
     cert = certify_problem(problem, values)
-    return Kernel(values, kind, y, t, t / t_max, t_max, "limit", formulation, seconds, cert)
+    return Kernel(values=values, kind=kind, y=y, t=t, scale=t / t_max, t_max=t_max, solver="limit",
+                  formulation=formulation, seconds=seconds, certificate=cert)
 
 
 def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: str = "nonneg",

@@ -89,7 +89,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
         return None
-    return LocalSolution(f, cert, method, time.perf_counter() - begin, attempts)
+    return LocalSolution(f=f, certificate=cert, method=method, seconds=time.perf_counter() - begin,
+                         attempts=attempts)
 
 
 def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
@@ -103,11 +104,11 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     signs : (n,) float or None
         ``sign(start)`` on its support (0 elsewhere), None for a cold start.
     """
-    w, k = problem.w, problem.k
+    w, y = problem.w, problem.y
     if start is None:
         key = "zero_mean" if problem.zero_mean else problem.formulation
         region, target, signs = np.zeros(problem.n, bool), START_AREA[key] * problem.t, None
-        region[k] = True
+        region[y] = True
     else:
         region = np.abs(start) > SUPPORT_TOL
         target = 1.2 * float(w[region].sum()) * problem.t / start_t
@@ -146,7 +147,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     info : dict of method, iterations, support size, seconds
     """
     begin = time.perf_counter()
-    L, w, k, n = problem.L, problem.w, problem.k, problem.n
+    L, w, y, n = problem.L, problem.w, problem.y, problem.n
     exact = problem.formulation == "exact"
     active = region.copy()
     s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
@@ -160,7 +161,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
             break
         g = gradient(L, w, f)
         keep = active & (s * f > 0)
-        keep[k] = True
+        keep[y] = True
         add = _additions(L, g, lam, mu, exact, active)
         changes = int((active & ~keep).sum() + add.sum())
         if changes == 0:
@@ -196,17 +197,17 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
     info : dict of method, rounds, part size, seconds
     """
     begin = time.perf_counter()
-    L, w, k, n = problem.L, problem.w, problem.k, problem.n
+    L, w, y, n = problem.L, problem.w, problem.y, problem.n
     f, cert, tight, info = None, None, False, {"method": "working-set", "iterations": 0}
     region = region.copy()
-    region[k] = True
+    region[y] = True
     for solved in range(1, rounds + 1):
         near = mesh.ring(np.flatnonzero(region), 2)
         if len(near) > LARGE * n:
             break
         part, vertex_map = mesh.submesh(np.isin(mesh.F, near).any(axis=1))
-        sub = qp.Problem(part.laplacian, np.asarray(part.vertex_areas),
-                         int(np.searchsorted(vertex_map, k)), problem.t,
+        sub = qp.Problem(L=part.laplacian, w=np.asarray(part.vertex_areas),
+                         y=int(np.searchsorted(vertex_map, y)), t=problem.t,
                          zero_mean=problem.zero_mean, formulation=problem.formulation)
         sol = qp.solve(sub, qp.clarabel_for(sub.n), tight=tight)
         f = np.zeros(n)
@@ -229,7 +230,7 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
 
     Parameters
     ----------
-    problem : whole-mesh problem; ``problem.k`` must be in ``active``
+    problem : whole-mesh problem; ``problem.y`` must be in ``active``
     active : (n,) bool support
     s : (n,) signs on ``active``; where 0 they are taken from the budget-free solution
 
@@ -241,27 +242,27 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
     """
     import qdldl
 
-    L, w, k = problem.L, problem.w, problem.k
+    L, w, y = problem.L, problem.w, problem.y
     B = np.flatnonzero(active)
-    B = B[B != k]
+    B = B[B != y]
     LB = L[:, B]
     rows = np.unique(LB.indices)
     LSB = LB[rows]
     Q = (LSB.T @ sp.diags(1.0 / w[rows]) @ LSB).tocsc()
-    q = LSB.T @ (L[:, [k]][rows].toarray().ravel() / w[rows])      # Q_By
+    q = LSB.T @ (L[:, [y]][rows].toarray().ravel() / w[rows])      # Q_By
     ldl = qdldl.Solver(sp.triu(Q, format="csc"), upper=True)    # AMD ordering, then LDL'
     x0 = ldl.solve(q)
     xw = ldl.solve(w[B]) if problem.zero_mean else None
     s = s.copy()
-    s[k] = 1.0
+    s[y] = 1.0
     if np.any(s[B] == 0):
         # budget-free solution: f_B = -x0 - mu xw / 2 with w_B' f_B = -w_y
-        free = -x0 if xw is None else -x0 - xw * (w[k] - w[B] @ x0) / (w[B] @ xw)
+        free = -x0 if xw is None else -x0 - xw * (w[y] - w[B] @ x0) / (w[B] @ xw)
         s[B] = np.where(s[B] != 0, s[B], np.where(free >= 0, 1.0, -1.0))
     # f_B = -x0 - (lam x_s + mu x_w) / 2, the multipliers from the constraint rows c' f_B = v
     cols = [ldl.solve(w[B] * s[B])] + ([xw] if xw is not None else [])
     constraints = [w[B] * s[B]] + ([w[B]] if xw is not None else [])
-    values = [problem.t - w[k]] + ([-w[k]] if xw is not None else [])
+    values = [problem.t - w[y]] + ([-w[y]] if xw is not None else [])
     M = np.array([[c @ x / 2.0 for x in cols] for c in constraints])
     b = np.array([-(c @ x0) - v for c, v in zip(constraints, values, strict=True)])
     m = np.linalg.solve(M, b)
@@ -270,7 +271,7 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
         raise ValueError("non-finite solution")
     f = np.zeros(problem.n)
     f[B] = fB
-    f[k] = 1.0
+    f[y] = 1.0
     return f, float(m[0]), float(m[1]) if xw is not None else 0.0, s
 
 

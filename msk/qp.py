@@ -2,7 +2,7 @@
 
 With ``r = L f`` and, for the |f| form, ``h >= |f|``::
 
-    min  r' W^-1 r   s.t.  L f - r = 0,  f_k = 1,  [w' f = 0 for B],
+    min  r' W^-1 r   s.t.  L f - r = 0,  f_y = 1,  [w' f = 0 for B],
          exact:   w' h <= t,  f + h >= 0,  h - f >= 0
          nonneg:  w' f <= t,  f >= 0            (the paper's form for P_t)
 
@@ -31,26 +31,40 @@ FAER_FROM = 16_000
 
 @dataclass(frozen=True)
 class Problem:
-    """One kernel problem on a domain: ``L`` (n, n), areas ``w`` (n,), vertex ``k``, budget ``t``."""
+    """One kernel problem on a domain.
+
+    Attributes
+    ----------
+    L : (n, n) sparse cotangent Laplacian
+    w : (n,) vertex areas (units of area)
+    y : vertex index of the centre
+    t : L1 budget (units of area)
+    zero_mean : True for B_t (adds w' f = 0)
+    formulation : "exact" (|f|) or "nonneg" (f >= 0)
+    """
 
     L: sp.csc_matrix
     w: np.ndarray
-    k: int
+    y: int
     t: float
-    zero_mean: bool          # True for B_t (adds w' f = 0)
-    formulation: str         # "exact" (|f|) or "nonneg" (f >= 0)
+    zero_mean: bool
+    formulation: str
 
     @property
     def n(self) -> int:
+        """Number of vertices."""
         return len(self.w)
 
     def normalised(self) -> tuple[np.ndarray, float]:
+        """``(w / mean(w), t / mean(w))``: the areas (n,) and budget in units of the mean area."""
         unit = self.w.mean()
         return self.w / unit, self.t / unit
 
 
 @dataclass(frozen=True)
 class Solution:
+    """A solver's answer: ``f`` (n,), its status string, wall ``seconds`` and the ``settings`` used."""
+
     f: np.ndarray
     status: str
     seconds: float
@@ -68,8 +82,8 @@ def _standard_form(p: Problem):
     blocks[1] = sp.diags(2.0 / w, format="csc")
     P = sp.block_diag(blocks, format="csc")
 
-    e_k = sp.csc_matrix(([1.0], ([0], [p.k])), shape=(1, n))
-    eq = [sp.hstack([L, -I] + [Z] * (nv - 2)), sp.hstack([e_k] + [sp.csc_matrix((1, n))] * (nv - 1))]
+    e_y = sp.csc_matrix(([1.0], ([0], [p.y])), shape=(1, n))
+    eq = [sp.hstack([L, -I] + [Z] * (nv - 2)), sp.hstack([e_y] + [sp.csc_matrix((1, n))] * (nv - 1))]
     b_eq = [np.zeros(n), [1.0]]
     if p.zero_mean:
         eq.append(sp.hstack([sp.csc_matrix(w[None, :])] + [sp.csc_matrix((1, n))] * (nv - 1)))
@@ -121,8 +135,8 @@ def _clarabel(p: Problem, tight: bool, factoriser: str) -> Solution:
     out = clarabel.DefaultSolver(sp.triu(P, format="csc"), np.zeros(P.shape[0]), A,
                                  np.concatenate([b_eq, b_in]), cones, settings).solve()
     seconds = time.perf_counter() - start
-    return Solution(np.asarray(out.x[: p.n]), str(out.status).split(".")[-1], seconds,
-                    {"tol": tol, "factoriser": factoriser})
+    return Solution(f=np.asarray(out.x[: p.n]), status=str(out.status).split(".")[-1],
+                    seconds=seconds, settings={"tol": tol, "factoriser": factoriser})
 
 
 def _osqp(p: Problem, tight: bool) -> Solution:
@@ -139,7 +153,8 @@ def _osqp(p: Problem, tight: bool) -> Solution:
     start = time.perf_counter()
     out = solver.solve(raise_error=False)
     seconds = time.perf_counter() - start
-    return Solution(np.asarray(out.x[: p.n]), str(out.info.status), seconds, {"eps": eps})
+    return Solution(f=np.asarray(out.x[: p.n]), status=str(out.info.status), seconds=seconds,
+                    settings={"eps": eps})
 
 
 def _cvxpy(p: Problem, name: str, tight: bool) -> Solution:
@@ -152,7 +167,7 @@ def _cvxpy(p: Problem, name: str, tight: bool) -> Solution:
     w, t = p.normalised()
     f, r = cp.Variable(p.n), cp.Variable(p.n)
     objective = cp.Minimize(cp.sum(cp.multiply(1.0 / w, cp.square(r))))
-    constraints = [p.L @ f == r, f[p.k] == 1]
+    constraints = [p.L @ f == r, f[p.y] == 1]
     if p.formulation == "exact":
         constraints.append(w @ cp.abs(f) <= t)
     else:
@@ -173,4 +188,5 @@ def _cvxpy(p: Problem, name: str, tight: bool) -> Solution:
     problem.solve(solver=name, **options)
     seconds = time.perf_counter() - start
     values = f.value if f.value is not None else np.full(p.n, np.nan)
-    return Solution(np.asarray(values), str(problem.status), seconds, options)
+    return Solution(f=np.asarray(values), status=str(problem.status), seconds=seconds,
+                    settings=options)
