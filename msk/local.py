@@ -33,13 +33,9 @@ import scipy.sparse as sp
 from msk import qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 
-# support area / t measured with Clarabel (bunny, cow, sphere, patch): about 5.4 for P_t nonneg,
-# larger for the exact form (a thin negative fringe) and for B_t (a thin negative sea, 17 on the
-# cow); the start region is a little larger, since dropping vertices is cheaper than adding rings
+# cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
 START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
-# a start region, or a part, larger than this fraction of the mesh goes to the whole-mesh solver:
-# the local methods would cost as much (measured on the bunny: the active set does not converge
-# there, and Clarabel on a part that large costs what it costs on the whole)
+# fraction of the mesh above which a region goes to the whole-mesh solver (benchmarks/bench_solvers.py)
 LARGE = 0.5
 
 

@@ -24,14 +24,7 @@ from msk.kernel import kernels, tmax, tmin
 from msk.spectral import global_biharmonic_kernel, heat_kernel_family
 
 DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
-# Per-scale normalisation: each descriptor column divided by its area-weighted RMS on its own
-# mesh. Chosen per descriptor by measurement: the human remeshed to 2,958 vertices mapped to its
-# 5 poses, 2 / 3 / 5 farthest-point landmarks, 20 scales, mean error over all vertices (sqrt-area
-# units), unnormalised -> normalised: B_t 0.040 -> 0.034, 0.031 -> 0.027, 0.019 -> 0.016 (it helps
-# at every count); heat 0.073 -> 0.075, 0.067 -> 0.064, 0.013 -> 0.014 (no gain; on a decimated
-# human with poor triangles it hurt: 0.050 -> 0.065, 0.028 -> 0.052, 0.0098 -> 0.011, since it
-# inflates the spiky small-t columns); G 0.155 -> 0.135, 0.109 -> 0.107, 0.053 -> 0.055 (one
-# column per landmark, mixed: left as the paper's G(x, z) / G(z, z)).
+# whether a descriptor's columns are divided by their area-weighted RMS (by rule app_correspondence's error)
 NORMALISE = {"biharmonic": True, "heat": False, "global-biharmonic": False}
 THRESHOLDS = np.linspace(0.0, 0.25, 26)    # error grid of the cumulative curve (sqrt-area units)
 MIN_BUDGET_FACTOR = 1.05                   # B_t budgets are at least this times tmin = 2 w_z

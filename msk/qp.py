@@ -22,10 +22,7 @@ from msk.errors import KernelError
 
 SOLVERS = ("clarabel", "clarabel-faer", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS",
            "cvxpy:MOSEK")
-# "clarabel" is Clarabel as it comes (its QDLDL factoriser); "clarabel-faer" asks for its
-# supernodal factoriser (faer), faster on large meshes only. QDLDL time over faer time on the
-# bunny, t_max/4, one thread (benchmarks/bench_factorisers.py): B_t 0.46 at 2K vertices, 0.84 at
-# 6K, 0.91 at 12K, 1.31 at 28K; P_t 0.47, 0.86, 1.29, 1.80. solver="auto" takes faer from here on.
+# vertices from which Clarabel's faer beats its QDLDL factoriser (benchmarks/bench_factorisers.py)
 FAER_FROM = 16_000
 
 
