@@ -98,7 +98,10 @@ def _standard_form(p: Problem):
 
 
 def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
-    """Solve ``p`` with ``solver`` (one of :data:`SOLVERS`); ``tight`` asks for stricter tolerances."""
+    """Solve ``p`` with ``solver`` (one of :data:`SOLVERS`); ``tight`` asks for stricter tolerances.
+
+    "clarabel" is Clarabel with its QDLDL factoriser, "clarabel-faer" with its supernodal one (faer).
+    """
     if solver in ("clarabel", "clarabel-faer"):
         return _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")
     if solver == "osqp":
