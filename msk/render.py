@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from msk.colormap import legend_colors
 from msk.operators import vertex_normals
 
 SUPERSAMPLE = 2                 # rendered at this many pixels per output pixel along each axis
@@ -352,17 +353,8 @@ def _rasterize(S: np.ndarray, Z: np.ndarray, F: np.ndarray, to_bary: np.ndarray,
 # ---- colour, isolines, outline, markers ---------------------------------------------------
 
 def _legend_colors(values: np.ndarray) -> np.ndarray:
-    """(p, 3) RGB of values on the legend [-1, 1] (matplotlib's jet, 0 at the middle); NaN gray.
-
-    The same legend as :func:`msk.colormap.paper_colors`, interpolated linearly between the
-    colour map's samples so that colours vary smoothly across a face.
-    """
-    from matplotlib import colormaps
-
-    grid = np.linspace(0, 1, 256)
-    lut = colormaps["jet"](grid)[:, :3]
-    u = 0.5 + 0.5 * np.clip(values, -1, 1)
-    rgb = np.column_stack([np.interp(u, grid, lut[:, c]) for c in range(3)])
+    """(p, 3) RGB of values on the legend [-1, 1] (:func:`msk.colormap.legend_colors`); NaN gray."""
+    rgb = legend_colors(values)
     rgb[np.isnan(values)] = NO_VALUE_GRAY
     return rgb
 
