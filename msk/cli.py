@@ -33,11 +33,12 @@ def _cmd_kernel(args) -> None:
     from pathlib import Path
 
     from msk.datasets import load_mesh
-    from msk.io import write_values
+    from msk.io import require_folder, write_values
 
     out = Path(args.output)
     if out.suffix.lower() not in (".ply", ".npy", ".csv"):
         raise ValueError(f"{out}: output must end in .ply, .npy or .csv")
+    require_folder(out)  # before the solve, not after it
     mesh = load_mesh(args.mesh)
     if args.kind == "heat":
         from msk.spectral import heat_kernel

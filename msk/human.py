@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from msk.errors import DatasetError
+from msk.io import atomic_path
 from msk.mesh import compact
 
 ANNY_VERSION = "0.6.2"
@@ -237,14 +238,8 @@ def posed(pose: int) -> tuple[np.ndarray, np.ndarray]:
             return data["V"], data["F"]
     b = body()
     V = b.V.copy() if pose == 0 else skin(POSES[pose])
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, V=V, F=b.F)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:   # cache_dir() made the folder
+        np.savez(fh, V=V, F=b.F)
     return V, b.F.copy()
 
 

@@ -2,13 +2,14 @@
 
 Reading keeps the file's vertex order exactly: no merging of coincident vertices, no reordering,
 no removal of anything (an invalid mesh raises :class:`msk.MeshError`, naming the file).
-Writing goes to a temporary name in the target folder and is renamed when complete.
+Writing goes to a temporary name in the target folder, which must exist, and is renamed when
+complete (:func:`atomic_path`, used by every writer in msk).
 """
 
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -87,19 +88,36 @@ def _read_meshio(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return V, F
 
 
+def require_folder(path) -> Path:
+    """``Path(path)``, after checking that its folder exists (nothing is created).
+
+    Raises
+    ------
+    FileNotFoundError
+        Naming the folder, if it does not exist (or is not a folder).
+    """
+    path = Path(path)
+    folder = path.parent
+    if not folder.is_dir():
+        raise FileNotFoundError(f"cannot write {path}: folder {folder} does not exist")
+    return path
+
+
 @contextmanager
 def atomic_path(path):
-    """Yield a temporary path beside ``path``; rename it to ``path`` only if the block succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    """Yield a temporary path beside ``path``; rename it to ``path`` only if the block succeeds.
+
+    The one way msk writes files. The file gets a new file's usual permissions (0o666 less the
+    umask). The folder must exist (:func:`require_folder`); callers create their own folders.
+    """
+    path = require_folder(path)
+    tmp = path.with_name(f".{path.stem}-{secrets.token_hex(8)}{path.suffix}")
+    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode masked by the umask
     try:
-        yield Path(tmp)
+        yield tmp
         os.replace(tmp, path)
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        tmp.unlink(missing_ok=True)
 
 
 def write_values(path, values, mesh: Mesh | None = None) -> None:

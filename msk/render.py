@@ -11,7 +11,6 @@ matplotlib is imported only when a colour map, a PNG or an Axes is needed.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -439,12 +438,9 @@ def _write_png(image: np.ndarray, path, title: str | None) -> Path:
 
 
 def _save(fig, path) -> Path:
-    """Save a matplotlib Figure as PNG at ``path`` via a temporary file and ``os.replace``."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
+    """Save a matplotlib Figure as PNG at ``path``, atomically (:func:`msk.io.atomic_path`)."""
+    from msk.io import atomic_path
+
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=fig.dpi)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return Path(path)

@@ -176,6 +176,23 @@ def test_posed_arrays_are_cached_and_equal_a_fresh_computation(pose):
     np.testing.assert_array_equal(F, human.body().F)
 
 
+def test_cache_folder_is_created_and_its_files_get_the_umask(tmp_path, monkeypatch):
+    wheel = human.wheel_path()
+    folder = tmp_path / "new" / "cache"
+    monkeypatch.setenv("MSK_DATA", str(folder))
+    old = os.umask(0o027)
+    try:
+        (human.cache_dir() / wheel.name).symlink_to(wheel)
+        V, _ = human.posed(2)
+    finally:
+        os.umask(old)
+    cached = folder / f"human-anny{human.ANNY_VERSION}-v{human.CACHE_VERSION}-pose2.npz"
+    assert os.stat(cached).st_mode & 0o777 == 0o640
+    with np.load(cached) as data:
+        np.testing.assert_array_equal(data["V"], human.skin(human.POSES[2]))
+    np.testing.assert_array_equal(V, human.skin(human.POSES[2]))
+
+
 def test_unknown_pose_raises():
     with pytest.raises(DatasetError, match="poses are 0"):
         human.posed(human.N_POSES + 1)

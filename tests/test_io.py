@@ -1,5 +1,8 @@
 """Reading keeps the file's vertex order; writing is atomic and reads back."""
 
+import os
+import re
+import stat
 import subprocess
 import sys
 
@@ -9,6 +12,13 @@ import pytest
 import msk
 from msk import MeshError
 from msk.io import read_mesh, write_ply, write_values
+from msk.render import figure_grid, render
+
+UMASK = 0o027   # neither mkstemp's 0600 nor the usual 0644: new files must be 0640
+
+
+def _mode(path) -> int:
+    return stat.S_IMODE(os.stat(path).st_mode)
 
 
 def _obj_text(V, F, *, negative=False):
@@ -101,8 +111,51 @@ def test_failed_write_leaves_nothing_behind(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def _msk(*args):
-    return subprocess.run([sys.executable, "-m", "msk.cli", *args], capture_output=True, text=True)
+def test_written_files_get_a_new_files_permissions(tmp_path):
+    mesh = msk.sphere(1)
+    old = os.umask(UMASK)
+    try:
+        write_values(tmp_path / "v.npy", np.zeros(42))
+        write_values(tmp_path / "v.csv", np.zeros(42))
+        write_values(tmp_path / "v.ply", np.zeros(42), mesh)
+        write_ply(tmp_path / "m.ply", mesh)
+        image = render(mesh, size=(16, 16), path=tmp_path / "r.png")
+        figure_grid([image], None, 1, tmp_path / "g.png")
+        open(tmp_path / "plain.txt", "w").close()        # what open() gives under this umask
+    finally:
+        os.umask(old)
+    modes = {path.name: _mode(path) for path in tmp_path.iterdir()}
+    assert len(modes) == 7 and set(modes.values()) == {0o666 & ~UMASK}, modes
+
+
+def test_writing_into_a_missing_folder_names_it_and_creates_nothing(tmp_path):
+    mesh = msk.sphere(1)
+    folder = tmp_path / "no" / "such"
+    writers = [lambda: write_values(folder / "v.npy", np.zeros(42)),
+               lambda: write_values(folder / "v.ply", np.zeros(42), mesh),
+               lambda: write_ply(folder / "m.ply", mesh),
+               lambda: render(mesh, size=(16, 16), path=folder / "r.png")]
+    for write in writers:
+        with pytest.raises(FileNotFoundError, match=f"folder {re.escape(str(folder))} does not exist"):
+            write()
+    assert list(tmp_path.iterdir()) == []
+
+
+def _msk(*args, **options):
+    return subprocess.run([sys.executable, "-m", "msk.cli", *args], capture_output=True, text=True,
+                          **options)
+
+
+def test_cli_kernel_output_folder_must_exist_and_the_file_gets_the_umask(tmp_path):
+    args = ["kernel", "patch", "--kind", "prebiharmonic", "-y", "840", "--scale", "0.1", "-o"]
+    missing = tmp_path / "no" / "such" / "b.ply"
+    failed = _msk(*args, str(missing))
+    assert failed.returncode == 2 and failed.stderr.count("\n") == 1, failed.stderr
+    assert f"folder {missing.parent} does not exist" in failed.stderr
+    assert list(tmp_path.iterdir()) == []
+    done = _msk(*args, str(tmp_path / "b.ply"), umask=UMASK)
+    assert done.returncode == 0, done.stderr
+    assert _mode(tmp_path / "b.ply") == 0o666 & ~UMASK
 
 
 def test_cli_info_and_errors(tmp_path):
