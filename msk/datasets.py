@@ -112,6 +112,15 @@ def load_mesh(name_or_path) -> Mesh:
         For a name that is neither a data set nor an existing file.
     MeshError
         For a file that is not a valid triangle mesh.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.load_mesh("patch")        # the flat unit square
+    >>> mesh.n_vertices, round(mesh.area, 12)
+    (1681, 1.0)
+    >>> msk.load_mesh("cow").n_vertices
+    2904
     """
     key = str(name_or_path)
     if key in DATASETS:

@@ -85,6 +85,13 @@ def farthest_points(mesh: Mesh, k: int, *, seed=0) -> np.ndarray:
     -------
     (k,) int64
         Distinct vertex indices, in the order chosen.
+
+    Examples
+    --------
+    >>> import msk
+    >>> points = msk.farthest_points(msk.patch(11), 4)
+    >>> points.shape, len(set(points.tolist())), int(points[1]) in (0, 10, 110, 120)   # then a corner
+    ((4,), 4, True)
     """
     n = mesh.n_vertices
     if not 1 <= k <= n:

@@ -104,6 +104,13 @@ def interpolate(mesh, anchors, values, *, kernel: str = "prebiharmonic", scale=N
 
     Every B_t and G column has ``w' K(., y) = 0``, so their interpolant has zero area-weighted
     mean whatever the data; subtract the data's mean first if that matters.
+
+    Examples
+    --------
+    >>> import msk
+    >>> f = msk.interpolate(msk.patch(11), [0, 60, 120], [1.0, 2.0, 3.0], n_jobs=1)
+    >>> f.shape, f[[0, 60, 120]].round(9).tolist()
+    ((121,), [1.0, 2.0, 3.0])
     """
     anchors = _anchors(mesh, anchors)
     g = np.asarray(values, dtype=np.float64)

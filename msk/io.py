@@ -26,6 +26,17 @@ def read_mesh(path) -> Mesh:
 
     STL stores each triangle's corners separately; they are joined by exact position (the only
     format where msk merges vertices, since it has no shared vertices to preserve).
+
+    Examples
+    --------
+    >>> import tempfile, msk
+    >>> from pathlib import Path
+    >>> mesh = msk.patch(5)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     msk.write_ply(Path(folder) / "patch.ply", mesh)
+    ...     back = msk.read_mesh(Path(folder) / "patch.ply")
+    >>> back.n_vertices, bool((back.F == mesh.F).all())
+    (25, True)
     """
     V, F = read_arrays(path)
     return Mesh(V, F, name=str(path))
@@ -125,6 +136,18 @@ def write_values(path, values, mesh: Mesh | None = None) -> None:
 
     ``.ply`` needs ``mesh``: it stores the mesh with the value as vertex ``quality`` (MeshLab's
     per-vertex scalar) and as colours in the paper's legend.
+
+    Examples
+    --------
+    >>> import tempfile, msk
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     msk.write_values(Path(folder) / "f.csv", [0.5, -1.0, 2.0])
+    ...     print(Path(folder, "f.csv").read_text(), end="")
+    vertex,value
+    0,0.5
+    1,-1.0
+    2,2.0
     """
     path = Path(path)
     values = np.asarray(values, dtype=np.float64)
@@ -150,7 +173,19 @@ def write_values(path, values, mesh: Mesh | None = None) -> None:
 
 
 def write_ply(path, mesh: Mesh, values=None) -> None:
-    """Write ``mesh`` as binary PLY, with ``values`` as vertex quality and colours if given."""
+    """Write ``mesh`` as binary PLY, with ``values`` as vertex quality and colours if given.
+
+    Examples
+    --------
+    >>> import tempfile, msk
+    >>> from pathlib import Path
+    >>> mesh = msk.patch(5)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     msk.write_ply(Path(folder) / "x.ply", mesh, mesh.V[:, 0])
+    ...     header = Path(folder, "x.ply").read_bytes().split(b"end_header")[0]
+    >>> b"property float quality" in header, b"element vertex 25" in header
+    (True, True)
+    """
     with atomic_path(path) as tmp:
         _write_ply(tmp, mesh, values)
 

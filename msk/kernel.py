@@ -82,7 +82,17 @@ class Kernel:
 
 
 def tmax(mesh, y: int, kind: str) -> float:
-    """The scale at which the L1 budget stops binding: Area for P_t, sum w|G(.,y)|/G(y,y) for B_t."""
+    """The scale at which the L1 budget stops binding: Area for P_t, sum w|G(.,y)|/G(y,y) for B_t.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> msk.tmax(mesh, 60, "prebiharmonic") == mesh.area
+    True
+    >>> msk.tmax(mesh, 60, "biharmonic") == msk.global_biharmonic_kernel(mesh, 60).t_max
+    True
+    """
     check_kind(kind)
     check_vertex(y, mesh.n_vertices)
     if kind == "prebiharmonic":
@@ -107,6 +117,16 @@ def prebiharmonic_kernel(mesh, y: int, *, scale=None, t=None, solver: str = "aut
     scale, t : exactly one; ``scale = t / Area``
     solver : "auto" or one of :data:`msk.qp.SOLVERS`
     formulation : "nonneg" (the paper's f >= 0 form) or "exact" (the |f| form)
+
+    Examples
+    --------
+    >>> import numpy as np, msk
+    >>> mesh = msk.patch(11)
+    >>> P = msk.prebiharmonic_kernel(mesh, 60, scale=0.1)
+    >>> round(float(P.values[60]), 9), P.certificate.passed, bool((P.values > -1e-9).all())
+    (1.0, True, True)
+    >>> round(float(mesh.vertex_areas @ np.abs(P.values)), 6)   # the budget t = 0.1 Area, used up
+    0.1
     """
     return kernel(mesh, y, "prebiharmonic", scale=scale, t=t, solver=solver,
                   formulation=formulation)
@@ -114,7 +134,18 @@ def prebiharmonic_kernel(mesh, y: int, *, scale=None, t=None, solver: str = "aut
 
 def biharmonic_kernel(mesh, y: int, *, scale=None, t=None, solver: str = "auto") -> Kernel:
     """The multiscale biharmonic kernel B_t(., y); ``scale = t / t_max(y)``. See
-    :func:`prebiharmonic_kernel`."""
+    :func:`prebiharmonic_kernel`.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> B = msk.biharmonic_kernel(mesh, 60, scale=0.2)
+    >>> round(float(B.values[60]), 9), B.certificate.passed
+    (1.0, True)
+    >>> abs(float(mesh.vertex_areas @ B.values)) < 1e-9            # zero mean
+    True
+    """
     return kernel(mesh, y, "biharmonic", scale=scale, t=t, solver=solver, formulation="exact")
 
 
@@ -123,6 +154,13 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
     """P_t or B_t by ``kind``; see :func:`prebiharmonic_kernel`.
 
     ``t_max`` may pass a precomputed ``tmax(mesh, y, kind)`` to skip its solve.
+
+    Examples
+    --------
+    >>> import msk
+    >>> K = msk.kernel(msk.patch(11), 60, "prebiharmonic", scale=1.0)   # t = t_max: the limit
+    >>> K.solver, K.is_limit, bool((K.values == 1).all())
+    ('limit', True, True)
     """
     check_kind(kind)
     y = check_vertex(y, mesh.n_vertices)
@@ -247,6 +285,14 @@ def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: s
     of a process pool of ``n_jobs`` workers, kept across the centres; with ``solver="auto"`` its
     scales are solved in increasing order, each warm-started from the previous kernel's support.
     Returns ``result[i][j]`` = kernel at ``ys[i]``, ``scales[j]``.
+
+    Examples
+    --------
+    >>> import msk
+    >>> family = msk.kernels(msk.patch(11), [0, 60], [0.1, 0.5], "prebiharmonic", n_jobs=1,
+    ...                      progress=False)
+    >>> [[(k.y, k.scale, round(float(k.values[k.y]), 9)) for k in row] for row in family]
+    [[(0, 0.1, 1.0), (0, 0.5, 1.0)], [(60, 0.1, 1.0), (60, 0.5, 1.0)]]
     """
     from concurrent.futures import ProcessPoolExecutor
 

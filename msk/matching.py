@@ -85,6 +85,13 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         Column ``i * len(times) + j`` is landmark i at scale j (``times = descriptor_times``).
         Unnormalised values are dimensionless for B_t and G (1 at z), densities on the unit-area
         mesh for the heat kernel.
+
+    Examples
+    --------
+    >>> import msk
+    >>> D = msk.descriptors(msk.patch(11), [0, 60], n_scales=3, normalise=False, n_jobs=1)
+    >>> D.shape, D[0, 0:3].round(9).tolist(), D[60, 3:6].round(9).tolist()   # B_t(z, z) = 1
+    ((121, 6), [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
     """
 
     times = descriptor_times(kind, n_scales)
@@ -153,6 +160,15 @@ def correspondence(source, target, landmarks, *, descriptor: str = "biharmonic",
     -------
     (n_source,) int64
         The target vertex of each source vertex.
+
+    Examples
+    --------
+    >>> import numpy as np, msk
+    >>> source = msk.patch(11)
+    >>> turned = msk.Mesh(source.V[:, [1, 0, 2]] * [-1, 1, 1], source.F)   # rotated a quarter turn
+    >>> f = msk.correspondence(source, turned, [(0, 0), (5, 5)], n_scales=3, n_jobs=1)
+    >>> bool((f == np.arange(source.n_vertices)).all())      # intrinsic: the identity map
+    True
     """
     pairs = np.asarray(landmarks)
     if pairs.ndim != 2 or pairs.shape[1] != 2 or len(pairs) == 0:
@@ -190,6 +206,14 @@ def evaluate(target, predicted, truth, *, sample: int | None = 500, seed=0,
         with error <= each threshold; ``within_0.05``, ``within_0.25``; ``exact``: fraction with
         ``predicted == truth``; ``errors`` (s,) and ``pairs`` (s,) the evaluated pairs' errors and
         their indices into ``predicted``.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)                       # unit square: errors are lengths
+    >>> result = msk.evaluate(mesh, [10, 5], [0, 5])      # one pair a side (length 1) off, one exact
+    >>> round(result["mean"], 9), result["exact"]
+    (0.5, 0.5)
     """
     predicted, truth = (np.asarray(v, dtype=np.int64).ravel() for v in (predicted, truth))
     if predicted.shape != truth.shape or len(predicted) == 0:
@@ -258,6 +282,15 @@ def separation(mesh, z: int, points, *, kind: str = "biharmonic", n_scales: int 
     Returns
     -------
     Separation
+
+    Examples
+    --------
+    >>> import msk
+    >>> s = msk.separation(msk.patch(11), 60, [0, 10, 5], kind="heat", n_scales=5)
+    >>> s.curves.shape, s.n_pairs, s.closest     # corners 0 and 10 mirror each other about z = 60
+    ((3, 5), 3, (0, 1))
+    >>> round(s.score, 6)
+    0.0
     """
     if kind not in ("biharmonic", "heat"):
         raise KernelError(f"separation compares curves of 'biharmonic' or 'heat', got {kind!r}")

@@ -34,6 +34,13 @@ class Mesh:
     MeshError
         If the input is not a valid triangle mesh; the message names the problem and the first
         offending vertex or face. Disconnected components and boundaries are valid.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> mesh.area, len(mesh.boundary_loops)
+    (0.5, 1)
     """
 
     def __init__(self, V, F, *, name: str | None = None):

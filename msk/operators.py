@@ -11,7 +11,16 @@ import scipy.sparse as sp
 
 
 def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(m,) areas of the triangles ``F`` of ``V``."""
+    """(m,) areas of the triangles ``F`` of ``V``.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> areas = msk.face_areas(mesh.V, mesh.F)
+    >>> areas.shape, round(float(areas.sum()), 12)
+    ((200,), 1.0)
+    """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
     return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
@@ -52,6 +61,16 @@ def cotan_laplacian(V, F) -> sp.csc_matrix:
         ``L[i, j] = -(cot a_ij + cot b_ij) / 2`` for an edge ij (one term on a boundary edge), the
         diagonal makes rows sum to zero. Symmetric positive semidefinite (libigl's ``-cotmatrix``).
         Units: none (scale invariant).
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> L = msk.cotan_laplacian(mesh.V, mesh.F)
+    >>> L.shape, (L - L.T).nnz, bool(abs(L.sum(axis=1)).max() < 1e-12)
+    ((121, 121), 0, True)
+    >>> bool(abs(L @ mesh.V[:, 0])[60] < 1e-12)   # a linear function is harmonic inside a flat mesh
+    True
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
@@ -77,6 +96,14 @@ def vertex_areas(V, F) -> np.ndarray:
     -------
     w : (n,) float64
         Area per vertex (units of ``V`` squared); ``w.sum()`` is the surface area.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)                    # grid step 0.1
+    >>> w = msk.vertex_areas(mesh.V, mesh.F)
+    >>> round(float(w.sum()), 12), round(float(w[60]), 12)   # an inner vertex owns one cell
+    (1.0, 0.01)
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)

@@ -118,6 +118,14 @@ def render(mesh, values=None, *, view=(10, -60), up: str = "z", size=(600, 600),
     ------
     ValueError
         For values or markers that do not fit the mesh, infinite values, or a bad view or size.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> image = msk.render(mesh, mesh.V[:, 0], size=(40, 30))
+    >>> image.shape, image[0, 0].tolist()              # the corner is background
+    ((30, 40, 3), [1.0, 1.0, 1.0])
     """
     V = np.asarray(mesh.V, dtype=np.float64)
     F = np.asarray(mesh.F, dtype=np.int64)

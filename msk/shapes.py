@@ -15,6 +15,15 @@ def sphere(subdivisions: int = 4, radius: float = 1.0) -> Mesh:
     """Icosphere: the icosahedron subdivided ``subdivisions`` times, projected to the sphere.
 
     Has ``10 * 4**subdivisions + 2`` vertices (2,562 for the default).
+
+    Examples
+    --------
+    >>> import math, msk
+    >>> mesh = msk.sphere(2)
+    >>> mesh.n_vertices == 10 * 4**2 + 2
+    True
+    >>> mesh.area < 4 * math.pi                 # inscribed in the unit sphere
+    True
     """
     p = (1 + 5**0.5) / 2
     V = np.array([[-1, p, 0], [1, p, 0], [-1, -p, 0], [1, -p, 0], [0, -1, p], [0, 1, p],
@@ -42,7 +51,15 @@ def _midpoint_subdivide(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def torus(n_major: int = 64, n_minor: int = 32, R: float = 1.0, r: float = 0.4) -> Mesh:
-    """Torus of radii ``R`` > ``r`` on an ``n_major`` x ``n_minor`` grid (closed, genus one)."""
+    """Torus of radii ``R`` > ``r`` on an ``n_major`` x ``n_minor`` grid (closed, genus one).
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.torus(16, 8)
+    >>> mesh.n_vertices, mesh.n_vertices - len(mesh.edges) + mesh.n_faces   # Euler characteristic 0
+    (128, 0)
+    """
     u = 2 * np.pi * np.arange(n_major) / n_major
     v = 2 * np.pi * np.arange(n_minor) / n_minor
     U, Vv = np.meshgrid(u, v, indexing="ij")
@@ -62,6 +79,13 @@ def patch(n: int = 41, size: float = 1.0) -> Mesh:
     """Flat ``size`` x ``size`` square in the z = 0 plane, ``n`` x ``n`` vertices, one boundary loop.
 
     Each grid cell is cut along alternating diagonals so the triangulation has no preferred direction.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> mesh.n_vertices, mesh.n_faces, round(mesh.area, 12), len(mesh.boundary_loops)
+    (121, 200, 1.0, 1)
     """
     x = np.linspace(0, size, n)
     X, Y = np.meshgrid(x, x, indexing="ij")
@@ -81,6 +105,13 @@ class Path1D:
 
     Offers what the kernels read from a :class:`Mesh`: ``laplacian`` (n, n), ``vertex_areas`` (n,)
     (the lengths of the dual cells), ``adjacency``, ``area`` (the length) and ``x`` (n,) positions.
+
+    Examples
+    --------
+    >>> import msk
+    >>> path = msk.Path1D(5)
+    >>> path.x.tolist(), float(path.vertex_areas.sum())       # the dual cells add up to the length
+    ([-1.0, -0.5, 0.0, 0.5, 1.0], 2.0)
     """
 
     n: int = 2001

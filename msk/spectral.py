@@ -216,6 +216,14 @@ def global_biharmonic_kernel(domain, y: int) -> GlobalBiharmonicKernel:
     ------
     KernelError
         If ``y`` is not a vertex or the domain is disconnected.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)
+    >>> G = msk.global_biharmonic_kernel(mesh, 60)
+    >>> G.values.shape, float(G.limit[60]), abs(float(mesh.vertex_areas @ G.values)) < 1e-12
+    ((121,), 1.0, True)
     """
     solver = biharmonic_solver(domain)
     y = check_vertex(y, solver.n)
@@ -256,6 +264,15 @@ def biharmonic_distance(domain, y: int, *, k_eig: int | None = None) -> np.ndarr
     KernelError
         If ``y`` or ``k_eig`` is out of range, the domain is disconnected, or the exact mode is
         asked for a domain with more than ``EXACT_DISTANCE_MAX_VERTICES`` vertices.
+
+    Examples
+    --------
+    >>> import numpy as np, msk
+    >>> d = msk.biharmonic_distance(msk.patch(11), 60)
+    >>> d.shape, float(d[60]), bool((np.delete(d, 60) > 0).all())
+    ((121,), 0.0, True)
+    >>> bool(np.isclose(d[0], d[120]))        # opposite corners, mirror images about the centre
+    True
     """
     L, w = _operators(domain)
     n = len(w)
@@ -358,6 +375,14 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "expm",
     ------
     KernelError
         If ``y``, ``t``, ``method`` or ``tol`` is out of range.
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)                        # of unit area already
+    >>> h = msk.heat_kernel(mesh, 60, 0.01)
+    >>> h.values.shape, round(float(mesh.vertex_areas @ h.values), 6)   # heat is conserved
+    ((121,), 1.0)
     """
     return heat_kernel_family(domain, y, [t], method=method, tol=tol)[0]
 
