@@ -226,7 +226,7 @@ def test_a_near_solution_is_polished_to_the_certified_kernel(cow_part, kind):
     from msk.kernel import _polish
 
     exact = kernel(cow_part, 40, kind, scale=0.05, solver="clarabel")
-    problem = qp.Problem(cow_part.laplacian, np.asarray(cow_part.vertex_areas), 40, exact.t,
+    problem = qp.Problem(L=cow_part.laplacian, w=np.asarray(cow_part.vertex_areas), y=40, t=exact.t,
                          zero_mean=kind == "biharmonic", formulation=exact.formulation)
     # an answer 1e-3 off on its support fails the certificate; the polish recovers the kernel
     rough = exact.values * (1 + 1e-3 * np.random.default_rng(0).standard_normal(len(exact.values)))

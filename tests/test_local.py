@@ -5,7 +5,7 @@ import pytest
 
 import msk
 from msk import local, qp
-from msk.certificate import certify
+from msk.certificate import certify, gradient
 from msk.kernel import kernel, kernels, tmax, tmin
 
 CASES = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("biharmonic", "exact")]
@@ -25,8 +25,23 @@ def meshes():
 
 def _problem(mesh, y, kind, formulation, scale):
     t = scale * tmax(mesh, y, kind)
-    return qp.Problem(mesh.laplacian, np.asarray(mesh.vertex_areas), y, t,
+    return qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
                       zero_mean=kind == "biharmonic", formulation=formulation)
+
+
+def test_gradient_is_the_per_area_derivative_of_the_objective():
+    """Central differences of the quadratic f' L W^-1 L f are exact up to rounding."""
+    mesh = msk.sphere(1)
+    L, w = mesh.laplacian, np.asarray(mesh.vertex_areas)
+    f = np.random.default_rng(0).normal(size=mesh.n_vertices)
+
+    def objective(x):
+        return float((L @ x) @ ((L @ x) / w))
+
+    h = 1e-3
+    steps = h * np.eye(mesh.n_vertices)
+    derivative = np.array([objective(f + e) - objective(f - e) for e in steps]) / (2 * h)
+    np.testing.assert_allclose(gradient(L, w, f), derivative / w, rtol=1e-8)
 
 
 @pytest.mark.parametrize("name", ["cow", "sphere3", "patch41", "cow-part"])
