@@ -110,6 +110,15 @@ def write_json(path, data) -> None:
         Path(tmp).write_text(json.dumps(data, indent=2, default=str) + "\n")
 
 
+def provenance_main(snakemake) -> None:
+    """Rule ``provenance``: :func:`provenance` of ``params.config``, written to every output."""
+    log = start_log(snakemake)
+    record = provenance(dict(snakemake.params.config))
+    for path in snakemake.output:
+        write_json(path, record)
+    log.info("commit %s", record["commit"])
+
+
 VERDICTS = ("reproduced", "reproduced with a difference", "not reproduced", "not measured")
 
 
