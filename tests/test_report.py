@@ -1,0 +1,280 @@
+"""The claims' verdicts (msk.repro.report): each claim function on small tables built here, with the
+columns of the workflow's tables, driven to each verdict its logic can give."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from msk.repro import report
+from msk.repro.report import DIFFERENT, NOT, NOT_MEASURED, REPRODUCED
+from msk.repro.table1 import gather
+from msk.repro.workflow import VERDICTS, write_table
+
+
+def df(**columns):
+    return pd.DataFrame(columns)
+
+
+def verdict(found):
+    assert found[0] in VERDICTS
+    return found[0]
+
+
+# --- C1, C2, C15: support_growth.csv ---
+def growth(fraction=0.4, outside=0, kkt=1e-9):
+    """Two kinds, two scales each; the prebiharmonic one at scale 0.1 has ``fraction``, ``outside``
+    and ``kkt``; the row at scale 0.5 has the whole area (not counted by C1)."""
+    return df(kind=["prebiharmonic", "prebiharmonic", "biharmonic", "biharmonic"],
+              scale=[0.1, 0.5, 0.1, 0.5], eps=0.01, support_area_fraction=[fraction, 1.0, 0.3, 1.0],
+              outside_two_ring=[outside, 0, 1, 0], lost_vertices=[0, 0, 1, 0],
+              kkt_worst=[kkt, 1e-8, 1e-7, 1e-8])
+
+
+def test_c1_local_support_below_a_tenth_of_t_max():
+    found = report.c1(growth())
+    assert verdict(found) == REPRODUCED and "prebiharmonic: support at most 40% of the area" in found[1]
+    assert verdict(report.c1(growth(fraction=1.0))) == NOT
+
+
+def test_c2_counts_the_steps_leaving_the_two_ring_and_judges_by_p():
+    found = report.c2(growth())
+    # B leaving the two-ring is not the claim (P's support grows through two-rings)
+    assert verdict(found) == REPRODUCED
+    assert "biharmonic: from t to t(1 + 0.01), 1 of 2 steps leave the two-ring (1 drop a vertex)" in found[1]
+    assert verdict(report.c2(growth(outside=3))) == NOT
+
+
+def test_c15_every_kernel_within_the_certificates_tolerance():
+    found = report.c15(growth(kkt=9e-6))
+    assert verdict(found) == REPRODUCED and "over 4 kernels" in found[1]
+    assert verdict(report.c15(growth(kkt=2e-5))) == NOT
+
+
+# --- C3, C4: limits.csv ---
+def limits(above, at, other=1.0):
+    """P's deviations ``above`` (t = 1.05 t_max) and ``at`` (t = t_max); B's both ``other``."""
+    return df(kind=["prebiharmonic", "prebiharmonic", "biharmonic", "biharmonic"], scale=[1.0, 1.05] * 2,
+              max_abs_deviation=[at, above, other, other])
+
+
+def test_c3_limit_beyond_t_max_exact_and_at_it():
+    assert verdict(report.c3(limits(1e-12, 4e-6))) == REPRODUCED    # B's large deviation not looked at
+    assert verdict(report.c3(limits(1e-12, 1e-3))) == DIFFERENT     # degenerate at t_max only
+    assert verdict(report.c3(limits(1e-3, 1e-12))) == NOT
+
+
+def test_c4_is_the_biharmonic_rows_with_the_papers_figure():
+    swapped = limits(1.0, 1.0, other=1e-9)
+    found = report.c4(swapped)
+    assert verdict(found) == REPRODUCED and found[1].endswith("paper: 4e-07")
+    assert verdict(report.c4(limits(1e-12, 1e-12, other=1e-4))) == NOT
+
+
+# --- C5, C6, C8: robustness tables ---
+def partial(exact_max=1e-9, cut_rms=0.01, cut_outside=0.005):
+    """A vertex-sharing part (``submesh``, support inside) and a remeshed cut; a third kernel whose
+    support crosses the cut (its difference is reported, not judged)."""
+    return df(variant=["submesh", "cut-z", "cut-z"], support_outside_part=[0.0, cut_outside, 0.3],
+              max_abs=[exact_max, 0.02, 0.4], rms_support=[0.0, cut_rms, 0.2])
+
+
+def test_c5_partial_models():
+    found = report.c5(partial())
+    assert verdict(found) == REPRODUCED and "30.0% to 30.0% of it outside" in found[1]
+    assert verdict(report.c5(partial(cut_rms=0.08))) == DIFFERENT
+    assert verdict(report.c5(partial(exact_max=1e-4))) == NOT
+    # 2 % of the support off the remeshed cut: no remeshed kernel holds its support
+    found = report.c5(partial(cut_outside=0.02))
+    assert verdict(found) == NOT and "(no kernel with its support inside a part)" in found[1]
+
+
+def deformation(control=1e-10, bent_rms=0.01):
+    return df(variant=["rigid", "scaled", "bent", "bent"], max_abs=[control, control, 0.05, 0.04],
+              rms_support=[0.0, 0.0, bent_rms, bent_rms / 2], edge_distortion_p95=[0, 0, 0.04, 0.04])
+
+
+def test_c6_isometries():
+    found = report.c6(deformation())
+    assert verdict(found) == REPRODUCED and "bent (edge change p95 4.0%) RMS on the support 0.010" in found[1]
+    assert verdict(report.c6(deformation(bent_rms=0.09))) == DIFFERENT
+    assert verdict(report.c6(deformation(control=1e-5))) == NOT
+
+
+def noise_and_tessellation(noise_rms, tess_rms):
+    noise = df(sigma=[0.1, 0.5], direction="normal", mesh="cow", rms_support=[0.01, noise_rms],
+               max_abs=[0.05, 0.2])
+    tess = df(variant_n_vertices=[1000, 2000], n_vertices=2904, mesh="cow", rms_support=[tess_rms, 0.01],
+              centre_offset=[0.5, 0.0], max_abs=[0.1, 0.03])
+    return noise, tess
+
+
+@pytest.mark.parametrize(("noise_rms", "tess_rms", "expected"),
+                         [(0.04, 0.03, REPRODUCED), (0.07, 0.03, DIFFERENT), (0.04, 0.09, DIFFERENT),
+                          (0.2, 0.03, NOT), (0.04, 0.11, NOT)])
+def test_c8_robust_within_5_percent_with_a_difference_within_10(noise_rms, tess_rms, expected):
+    found = report.c8(*noise_and_tessellation(noise_rms, tess_rms))
+    assert verdict(found) == expected
+    # the sizes from the finest down
+    assert "decimation of cow (2904 vertices) to 2000, 1000" in found[1]
+
+
+# --- C7, C9: solver_agreement.csv ---
+def agreement(diff=1e-8, low=-1e-3):
+    """Two certified solves, one that fell back to Clarabel (its own difference not judged)."""
+    return df(solver=["clarabel", "osqp", "scs"], certified_by=["clarabel", "osqp", "clarabel"],
+              max_abs_diff_vs_clarabel=[0.0, diff, 1.0], formulation=["exact", "exact", "nonneg"],
+              kind=["prebiharmonic", "prebiharmonic", "prebiharmonic"], min_value=[low, 0.0, -1.0])
+
+
+def test_c7_certified_solvers_agree():
+    found = report.c7(agreement())
+    assert verdict(found) == REPRODUCED
+    assert found[1].startswith("2 certified solves by 2 solvers") and "1 solves fell back" in found[1]
+    assert verdict(report.c7(agreement(diff=1e-4))) == NOT
+
+
+@pytest.mark.parametrize(("low", "expected"), [(-1e-3, REPRODUCED), (-0.03, DIFFERENT), (-0.1, NOT)])
+def test_c9_exact_form_minimum(low, expected):
+    assert verdict(report.c9(agreement(low=low))) == expected    # the nonneg -1.0 not counted
+
+
+# --- C10: figure2_1d.csv ---
+@pytest.mark.parametrize(("ratio", "diff", "expected"),
+                         [(2.02, 1e-3, REPRODUCED), (2.1, 1e-3, NOT), (2.0, 1e-2, NOT)])
+def test_c10_stretching(ratio, diff, expected):
+    one_d = df(width_ratio=[2.0, ratio], expected_ratio=2.0, max_abs_diff_stretched=[1e-4, diff])
+    assert verdict(report.c10(one_d)) == expected
+
+
+# --- C11: table1.csv and table1_slopes.csv ---
+def timings(power=1.2, heat_as_paper=True, cap=4.0):
+    """One row per call, as table1_time writes them: bunny at three sizes and a cow; kernel times
+    c |V|^power; the heat kernel 10x slower at large t by expm and at small t by the spectral sum
+    (or the reverse). The cow's whole-mesh P_t is 3 s."""
+    rows = []
+    for shape, n in (("bunny", 1000), ("bunny", 2000), ("bunny", 4000), ("cow", 1600)):
+        mesh = {"shape": shape, "target_vertices": n, "mesh": f"{shape}{n}", "vertices": n,
+                "stiffness": 1.0}
+        rows.append(mesh | {"family": "B", "method": "tmax", "scale": np.nan, "seconds": 0.01,
+                            "cpu_seconds": np.nan, "status": "ok"})
+        for family in ("B", "P"):
+            for method in ("auto", "clarabel"):
+                for scale in (0.25, 0.00390625):
+                    seconds = 3.0 if shape == "cow" else 1e-3 * n ** power
+                    rows.append(mesh | {"family": family, "method": method, "scale": scale,
+                                        "seconds": seconds, "cpu_seconds": seconds, "status": "ok"})
+        for method, slow_t in (("expm", 0.25), ("spectral", 0.00390625)):
+            if not heat_as_paper:
+                slow_t = 0.25 + 0.00390625 - slow_t
+            for t in (0.25, 0.00390625):
+                seconds = 0.1 * (10 if t == slow_t else 1)
+                rows.append(mesh | {"family": "heat", "method": method, "scale": t, "seconds": seconds,
+                                    "cpu_seconds": seconds, "status": "ok"})
+    table = pd.DataFrame(rows)
+    table["cap_seconds"] = cap
+    return table
+
+
+def table1_inputs(**kwargs):
+    table, _, slopes = gather([timings(**kwargs)], 4.0)
+    return table, slopes
+
+
+def test_c11_linear_time_and_the_papers_heat_pattern():
+    found = report.c11(*table1_inputs())
+    assert verdict(found) == REPRODUCED
+    assert "whole-mesh QP (Clarabel) B 1.20, P 1.20" in found[1]
+    assert "expm 10x slower at t = 0.25 than at t = 0.00390625 (1000 vertices)" in found[1]
+    assert "3 s on cow (1600 vertices), " in found[1]
+
+
+def test_c11_heat_reversed_is_a_difference_and_quadratic_time_not_reproduced():
+    assert verdict(report.c11(*table1_inputs(heat_as_paper=False))) == DIFFERENT
+    assert verdict(report.c11(*table1_inputs(power=2.0))) == NOT
+
+
+def test_c11_a_capped_slow_end_counts_as_the_cap():
+    table = timings()
+    slow = (table.method == "expm") & (table.scale == 0.25)
+    table.loc[slow, ["seconds", "cpu_seconds", "status"]] = [np.nan, np.nan, "over cap"]
+    table, _, slopes = gather([table], 4.0)
+    found = report.c11(table, slopes)
+    # cap 4 s over 0.1 s: at least 40x
+    assert "expm >= 40x slower" in found[1] and verdict(found) == REPRODUCED
+
+
+# --- C12: figure6.csv ---
+def centring(p_drift=0.5, heat_drift=0.5, b_drift=0.05, b_circularity=0.01):
+    rows = []
+    for heat_t in (0.01, 0.1):
+        for level in (0.25, 0.75):
+            for kernel, drift, circularity in (("heat", heat_drift, 0.1), ("P", p_drift, 0.1),
+                                               ("B", b_drift, b_circularity)):
+                big = heat_t == 0.1
+                if level == 0.25:         # the outer isoline: not the one judged
+                    drift, circularity = 9.0, 9.0
+                rows.append({"heat_t": heat_t, "level": level, "kernel": kernel,
+                             "max_drift": drift if big else 0.0, "centroid_drift": 0.0,
+                             "circularity": circularity, "support_area_fraction": 0.9})
+    return pd.DataFrame(rows)
+
+
+def test_c12_p_and_heat_forget_y_b_keeps_it():
+    found = report.c12(centring())
+    assert verdict(found) == REPRODUCED and "isoline at 0.75 max" in found[1]
+    assert verdict(report.c12(centring(b_drift=0.5))) == DIFFERENT             # all forget y
+    assert verdict(report.c12(centring(b_circularity=0.08))) == DIFFERENT      # B's isoline not round
+    assert verdict(report.c12(centring(p_drift=0.0, heat_drift=0.0))) == DIFFERENT   # all keep y
+    assert verdict(report.c12(centring(p_drift=0.0, b_drift=0.5))) == NOT
+
+
+# --- C13: interpolation.csv ---
+def interpolation(residual=1e-15, paper_rms_high=0.05):
+    methods = ["P_t, t = Area/m", "P_t, t = 0.4 Area"]
+    return df(method=methods * 2, anchors=[8, 8, 32, 32], anchor_residual=[residual, 0, 0, 0],
+              condition=[2.0, 20.0, 2.5, 30.0], rms_error=[0.2, 0.03, paper_rms_high, 0.003])
+
+
+def test_c13_anchors_attained_and_the_error_halves():
+    found = report.c13(interpolation())
+    assert verdict(found) == REPRODUCED and "cond(M) = 2 to 2.5" in found[1]
+    found = report.c13(interpolation(paper_rms_high=0.15))
+    assert verdict(found) == DIFFERENT and "stationary interpolation" in found[1]
+    assert verdict(report.c13(interpolation(residual=1e-6))) == NOT
+
+
+# --- C14: separation.csv and correspondence_summary.csv ---
+def descriptors(b_distance=0.01, b_error=0.01):
+    sep = df(mesh="bone", descriptor=["biharmonic", "heat"], points=8,
+             min_relative_distance=[b_distance, 0.005], close_threshold=0.05, close_pairs=[1, 3], pairs=28)
+    corr = df(group=["bent", "bent", "pose", "pose", "bent"], landmarks=[2, 2, 2, 2, 3],
+              descriptor=["biharmonic", "heat", "biharmonic", "heat", "biharmonic"],
+              mean_error=[0.005, 0.1, b_error, 0.2, 0.9], within_0_25=[1.0, 0.8, 0.95, 0.7, 0.0])
+    return sep, corr
+
+
+def test_c14_distinguishes_and_dense():
+    found = report.c14(*descriptors())
+    # the 3-landmark row (worse) is not the claim: two landmarks are
+    assert verdict(found) == REPRODUCED and "B: worst group 0.010, 95% within 0.25" in found[1]
+    assert verdict(report.c14(*descriptors(b_error=0.1))) == DIFFERENT        # not dense
+    assert verdict(report.c14(*descriptors(b_distance=0.001))) == DIFFERENT   # closer than heat's
+    assert verdict(report.c14(*descriptors(b_distance=0.001, b_error=0.1))) == NOT
+
+
+# --- the report of a results folder ---
+def test_claims_not_measured_without_their_tables_and_the_report_lists_what_is_there(tmp_path):
+    results, figures = tmp_path / "results", tmp_path / "figures"
+    results.mkdir()
+    figures.mkdir()
+    write_table(growth(), results / "support_growth.csv")
+    (results / "limits.md").write_text("| a |\n")
+    (figures / "figure1.png").write_bytes(b"")
+    found = report.claims(results)
+    assert list(found.id) == [f"C{i}" for i in range(1, 16)]
+    measured = found.set_index("id").verdict
+    assert (measured[["C1", "C2", "C15"]] == REPRODUCED).all()
+    assert (measured.drop(["C1", "C2", "C15"]) == NOT_MEASURED).all()
+    text = report.report_markdown(found, results, figures)
+    assert "## Limits (C3, C4)\n\n| a |\n" in text and "## Solvers" not in text
+    assert "![figure1](../figures/figure1.png)" in text
