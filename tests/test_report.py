@@ -133,7 +133,7 @@ def test_c7_certified_solvers_agree():
     assert verdict(report.c7(agreement(diff=1e-4))) == NOT
 
 
-@pytest.mark.parametrize(("low", "expected"), [(-1e-3, REPRODUCED), (-0.03, DIFFERENT), (-0.1, NOT)])
+@pytest.mark.parametrize(("low", "expected"), [(-0.008, REPRODUCED), (-0.03, DIFFERENT), (-0.06, NOT)])
 def test_c9_exact_form_minimum(low, expected):
     assert verdict(report.c9(agreement(low=low))) == expected    # the nonneg -1.0 not counted
 
