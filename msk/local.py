@@ -131,8 +131,10 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         t_max/64 on the bunny: a chaotic first phase of 10 to 20 iterations with the multipliers
         swinging, then the changes shrink steadily; 27 to 71 iterations in all)
     max_iter : stop after this many iterations
-    budget : stop after this many times the first iteration's time (an interior-point solve of
-        that size costs about forty such factorisations)
+    budget : stop once the supports factorised add up to this many times the first one's size
+        (an interior-point solve of that size costs about forty such factorisations; counted in
+        vertices, not seconds, so that the path taken, hence the kernel's last bits, does not
+        depend on the machine's load)
 
     Returns
     -------
@@ -148,8 +150,9 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     active = region.copy()
     s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
     best, stalled, seen = np.inf, 0, set()
-    f = None
+    f, work, first = None, 0, int(active.sum())
     for iteration in range(1, max_iter + 1):
+        work += int(active.sum())
         try:
             f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n))
         except (np.linalg.LinAlgError, ValueError, RuntimeError):
@@ -171,9 +174,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
             break
         seen.add(key)
         best, stalled = (changes, 0) if changes < best else (best, stalled + 1)
-        if iteration == 1:
-            first = time.perf_counter() - begin
-        if stalled >= patience or time.perf_counter() - begin > budget * first:
+        if stalled >= patience or work > budget * first:
             break
     return None, active, _info("active-set", iteration, active, begin) | {"converged": False}
 

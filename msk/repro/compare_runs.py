@@ -4,10 +4,10 @@ Usage: python -m msk.repro.compare_runs RUN_A RUN_B   (each a run's work folder,
 clones; its results/ folder is read too). Exit 1 and one line per difference if any.
 
 Compared: every ``.csv`` under the two folders, without the columns that hold times
-(:data:`TIMING_COLUMNS`); of Table 1's raw rows only the meshes (which calls finish before the cap
-is timing), and Table 1's slopes and claim C11 (time against size) not at all; every ``.npz``
-(meshes, variants, kernels, descriptors) array by array, bytes exact, without the kernels' stored
-solve times.
+(:data:`TIMING_COLUMNS`); of Table 1's rows (``table1.csv`` and the per-mesh tables in a ``table1``
+folder) only the meshes (which calls finish before the cap is timing), and Table 1's slopes and
+claim C11 (time against size) not at all; every ``.npz`` (meshes, variants, kernels, descriptors)
+array by array, bytes exact, without stored solve times.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ MESH_COLUMNS = ["shape", "target_vertices", "mesh", "vertices", "stiffness"]
 
 def table(path: Path) -> pd.DataFrame:
     df = pd.read_csv(path, dtype=str, keep_default_na=False)
-    if path.name == "table1.csv":
+    if path.name == "table1.csv" or path.parent.name == "table1":
         return df[MESH_COLUMNS].drop_duplicates().reset_index(drop=True)
     if path.name == "claims.csv":
         df = df[df["id"] != "C11"]
@@ -36,6 +36,7 @@ def table(path: Path) -> pd.DataFrame:
 def arrays(path: Path) -> dict:
     with np.load(path, allow_pickle=False) as data:
         out = {key: data[key] for key in data.files}
+    out.pop("seconds", None)                            # stored solve times (descriptors)
     if "meta" in out:                                   # a stored kernel: its solve time aside
         meta = json.loads(str(out["meta"]))
         meta.pop("seconds", None)
