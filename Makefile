@@ -32,9 +32,11 @@ smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folde
 report: $(VENV)/.installed      ## the HTML report (figures, captions, tables) of the last default run
 	$(BIN)/snakemake --report results/report.html
 
-test: $(VENV)/.installed
+test: $(VENV)/.installed        ## the test suite (pytest; CI runs it, then lint, then smoke)
 	$(BIN)/python -m pytest -q
 
+# Each linter exits non-zero on any finding (snakemake --lint: exit 1 on any lint), which fails the
+# target and CI.
 lint: $(VENV)/.installed        ## ruff on the code, snakemake's linter on the workflow
 	$(BIN)/ruff check msk tests experiments benchmarks cluster
 	$(BIN)/snakemake --lint
