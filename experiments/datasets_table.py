@@ -1,10 +1,5 @@
 """Rule datasets_table: one row per mesh with sizes, area and topology."""
 
-import pandas as pd
+from msk.repro.kernel_tables import datasets_table_main
 
-from msk.repro.workflow import load_saved_mesh, start_log, write_table
-
-log = start_log(snakemake)  # noqa: F821
-rows = [load_saved_mesh(path).summary() for path in snakemake.input]  # noqa: F821
-write_table(pd.DataFrame(rows), snakemake.output.csv, snakemake.output.md)  # noqa: F821
-log.info("%d meshes", len(rows))
+datasets_table_main(snakemake)  # noqa: F821 (snakemake is injected by the script directive)

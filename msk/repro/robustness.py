@@ -1,17 +1,34 @@
 """The common step of the robustness experiments (Figure 5; claims C5, C6, C8): the kernels of a
-mesh variant at the original's scales or budgets, measured against the original's kernels.
+mesh variant at the original's scales or budgets, measured against the original's kernels; and the
+rules of ``rules/robustness.smk`` (the resampled meshes, one variant's shard, one experiment's
+table and plot).
+
+Each ``*_main(snakemake)`` is the body of one rule's script: it only unpacks the rule's inputs,
+outputs and parameters, calls the functions here, and writes what they return.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import logging
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from msk import variants
 from msk.certificate import SUPPORT_TOL
 from msk.checks import KINDS
+from msk.datasets import load_mesh
+from msk.io import atomic_path
 from msk.kernel import Kernel, kernels, tmax
 from msk.mesh import Mesh
+from msk.repro.drawing import LETTER
+from msk.repro.workflow import load_kernel, load_saved_mesh, save_figure, save_mesh, start_log, write_table
 from msk.transfer import closest_points, match_vertex, transfer
 from msk.variants import Variant
+
+log = logging.getLogger(__name__)
 
 SAME = ("scale", "t")
 
@@ -117,8 +134,6 @@ def save_family(path, mesh: Mesh, family, reference_scales) -> None:
         For each kernel, the scale t / t_max of the original's kernel it is compared with (its
         own scale differs when the budget t is kept).
     """
-    from msk.io import atomic_path
-
     if len(reference_scales) != len(family):
         raise ValueError(f"{len(reference_scales)} reference scales for {len(family)} kernels")
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
@@ -225,3 +240,234 @@ def compare(a, b, w, *, support_tol: float = SUPPORT_TOL) -> dict:
             "rms_support": float(np.sqrt(w[both] @ diff[both]**2 / union)) if union > 0 else 0.0,
             "iou": float(w[sa & sb].sum() / union) if union > 0 else 1.0,
             "correlation": float(correlation)}
+
+
+# --- the rules ---
+def resampled(original: Mesh, n: int, name: str) -> Mesh:
+    """``original`` refined by butterfly subdivision until it has at least ``n`` vertices, then
+    decimated to about ``n`` (when more than 1% above it); named ``name``.
+
+    Butterfly subdivision (pymeshlab) keeps the original vertices and places the new ones on a
+    smooth surface through them: a finer tessellation of the same shape. Midpoint subdivision
+    would keep the surface exactly, but its new vertices lie on the old edges and quadric
+    decimation turns those into zero-area faces.
+    """
+    fine = variants.subdivided(original, n, scheme="butterfly")
+    log.info("%s", fine.description)
+    mesh = fine.mesh
+    if mesh.n_vertices > 1.01 * n:
+        coarse = variants.decimated(mesh, n, seed=0)
+        log.info("%s", coarse.description)
+        mesh = coarse.mesh
+    return Mesh(mesh.V, mesh.F, name=name)
+
+
+def resampled_mesh_main(snakemake) -> None:
+    """Rule resampled_mesh: ``<data set>-sub<n>``, the data set resampled to about n vertices."""
+    start_log(snakemake)
+    base, n = snakemake.wildcards.base, int(snakemake.wildcards.n)
+    original = load_mesh(base)
+    mesh = resampled(original, n, f"{base}-sub{n}")
+    save_mesh(snakemake.output[0], mesh)
+    log.info("%d vertices, area %.6g (%s: %.6g)", mesh.n_vertices, mesh.area, base, original.area)
+
+
+def make_variant(original: Mesh, spec: dict, references) -> Variant:
+    """The variant of ``original`` that a shard's ``spec`` names.
+
+    Parameters
+    ----------
+    original : Mesh
+    spec : dict
+        ``type`` (noise, decimate, pose, bend, rigid, scale, submesh, cut) and its parameters.
+    references : sequence of (values (n,), meta dict)
+        The original's kernels; a submesh is the union of their supports at scale
+        ``spec["around"]`` with its ``spec["rings"]``-ring.
+
+    Returns
+    -------
+    Variant
+    """
+    kind = spec["type"]
+    if kind == "noise":
+        return variants.noisy(original, spec["sigma"], seed=spec["seed"], direction=spec["direction"])
+    if kind == "decimate":
+        # face orders tried until one gives a valid mesh: on the paper config's 50K bunny, the
+        # first five orders all left duplicate faces at 28K vertices (the sixth did not)
+        seeds = range(spec["seed"], spec["seed"] + 12)
+        return variants.first_valid_decimation(original, spec["n_vertices"], seeds)
+    if kind == "pose":
+        return variants.human_pose(spec["pose"])
+    if kind == "bend":
+        return variants.bent(original, angle_deg=spec["angle_deg"])
+    if kind == "rigid":
+        return variants.rigid(original, seed=spec["seed"])
+    if kind == "scale":
+        return variants.scaled(original, spec["factor"])
+    if kind == "submesh":
+        # the union of the supports at scale `around`, with its 2-ring: the exact partial model
+        around = [values for values, meta in references if np.isclose(meta["scale"], spec["around"])]
+        support = np.any([np.abs(v) > SUPPORT_TOL for v in around], axis=0)
+        return variants.submesh_around(original, support, spec["rings"])
+    if kind == "cut":
+        # remeshed at the part's own mean edge length, so that only the connectivity changes
+        plain = variants.plane_cut(original, spec["normal"], spec["offset"], keep=spec["keep"])
+        return variants.plane_cut(original, spec["normal"], spec["offset"], keep=spec["keep"],
+                                  remesh=True, target_edge=plain.mesh.mean_edge_length)
+    raise ValueError(f"unknown variant type {kind!r}")
+
+
+def variant_table(original: Mesh, references, variant: Variant, shard: dict, name: str,
+                  experiment: str) -> tuple[pd.DataFrame, list[Kernel]]:
+    """One shard of a robustness table: :func:`variant_family` with the shard's settings.
+
+    Parameters
+    ----------
+    original : Mesh
+    references : sequence of (values (n,), meta dict)
+    variant : Variant
+    shard : dict
+        ``y``, ``same``, ``on``, ``by``, ``support_tol`` and ``variant`` (its spec).
+    name : str
+        The variant's name in the table.
+    experiment : str
+        noise, tessellation, deformation or partial.
+
+    Returns
+    -------
+    table : DataFrame
+        The rows of :func:`variant_family`, with the variant, mesh and description first, what
+        is kept (t / t_max or t), the variant's edge distortion (nan if its connectivity
+        differs), for a partial model the area fraction of each reference's support it does not
+        cover, for noise its sigma and direction.
+    family : list of Kernel
+    """
+    spec = shard["variant"]
+    rows, family = variant_family(original, references, variant, shard["y"], same=shard["same"],
+                                  on=shard["on"], by=shard["by"], support_tol=shard["support_tol"])
+    table = pd.DataFrame(rows)
+    table.insert(0, "variant", name)
+    table.insert(1, "mesh", original.name)
+    table.insert(2, "description", variant.description)
+    table["same"] = "t / t_max" if shard["same"] == "scale" else "t"
+    for key in ("median", "p95", "max"):
+        table[f"edge_distortion_{key}"] = (variant.distortion or {}).get(key, np.nan)
+    if experiment == "partial":
+        table["support_outside_part"] = [support_outside(original, values, variant.mesh)
+                                         for values, _ in references]
+    if experiment == "noise":
+        table["sigma"], table["direction"] = spec["sigma"], spec["direction"]
+    for row in rows:
+        log.info("%s scale %.3g: max %.2e rms %.2e iou %.3f corr %.5f (%s)", row["kind"],
+                 row["scale"], row["max_abs"], row["rms"], row["iou"], row["correlation"],
+                 row["solver"])
+    return table, family
+
+
+def robustness_variant_main(snakemake) -> None:
+    """Rule robustness_variant: one variant, its kernels, and their differences from the original's."""
+    start_log(snakemake)
+    shard = snakemake.params.shard
+    original = load_saved_mesh(snakemake.input.mesh)
+    references = [load_kernel(path) for path in snakemake.input.references]
+    variant = make_variant(original, shard["variant"], references)
+    log.info("%s: %d vertices (original %s, %d)", variant.description, variant.mesh.n_vertices,
+             original.name, original.n_vertices)
+    w = snakemake.wildcards
+    table, family = variant_table(original, references, variant, shard, w.variant, w.experiment)
+    write_table(table, snakemake.output.csv)
+    save_family(snakemake.output.family, variant.mesh, family,
+                [meta["scale"] for _, meta in references])
+
+
+# per experiment: the plot's x column, the columns naming one line, and the Markdown's own columns
+LAYOUT = {
+    "noise": ("sigma", ["direction", "scale"], ["direction", "sigma"]),
+    "tessellation": ("variant_n_vertices", ["scale"], ["variant_n_vertices", "centre_offset"]),
+    "deformation": ("scale", ["variant"], ["variant", "mesh", "edge_distortion_median",
+                                           "edge_distortion_p95"]),
+    "partial": ("scale", ["variant"], ["variant", "mesh", "t", "variant_n_vertices",
+                                       "support_outside_part"]),
+}
+# the rows' order in the table (the vertex counts descending, the rest ascending)
+ORDER = {"noise": ["direction", "sigma", "kind", "scale"],
+         "tessellation": ["variant_n_vertices", "kind", "scale"]}
+MEASURES = ["max_abs", "rms", "rms_support", "iou", "correlation", "transfer", "same"]
+
+
+def gathered(shards, experiment: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The shard tables of one experiment in one, sorted, and its Markdown's columns.
+
+    Parameters
+    ----------
+    shards : sequence of DataFrame
+        :func:`variant_table` outputs.
+    experiment : str
+        A key of :data:`LAYOUT`.
+
+    Returns
+    -------
+    table : DataFrame
+        All rows, by :data:`ORDER` (variant, kind, scale by default); vertex counts descending.
+    markdown : DataFrame
+        The experiment's own columns, kind, scale and :data:`MEASURES`.
+    """
+    table = pd.concat(shards, ignore_index=True)
+    _, _, own = LAYOUT[experiment]
+    order = ORDER.get(experiment, ["variant", "kind", "scale"])
+    table = table.sort_values(order, ascending=[c != "variant_n_vertices" for c in order],
+                              kind="stable")
+    return table, table[list(dict.fromkeys([*own, "kind", "scale", *MEASURES]))]
+
+
+def robustness_plot(table: pd.DataFrame, experiment: str) -> Figure:
+    """The differences (RMS on the supports and max, kernels 1 at y) against the experiment's x
+    (:data:`LAYOUT`), one panel per (measure, kind), log scale; partial models whose support
+    crosses the cut marked."""
+    x, lines, _ = LAYOUT[experiment]
+    fig = Figure(figsize=(10, 7))
+    axes = fig.subplots(2, 2, sharex=True)
+    for col, kind in enumerate(KINDS):
+        part = table[table.kind == kind]
+        for r, (measure, label) in enumerate([("rms_support", "RMS difference on the supports"),
+                                              ("max_abs", "max |difference|")]):
+            ax = axes[r, col]
+            first = None
+            for key, group in part.groupby(lines, sort=False):
+                key = key if isinstance(key, tuple) else (key,)
+                group = group.sort_values(x)
+                name = ", ".join(f"{c} {v:g}" if isinstance(v, float) else str(v)
+                                 for c, v in zip(lines, key))
+                first = first or name
+                ax.plot(group[x], np.maximum(group[measure], 1e-16), marker="o", label=name)
+                if experiment == "partial":
+                    out = group[group.support_outside_part > 0]
+                    ax.scatter(out[x], np.maximum(out[measure], 1e-16), marker="x", color="black",
+                               zorder=3, label="support crosses the cut" if name == first else None)
+            ax.set_yscale("log")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.set_ylabel(label)
+            if r == 0:
+                ax.set_title(f"{LETTER[kind]}_t ({experiment})")
+            if r == 1:
+                ax.set_xlabel({"sigma": "noise sigma / mean edge length",
+                               "variant_n_vertices": "vertices of the decimated mesh",
+                               "scale": "t / t_max (original)"}[x])
+            if x in ("scale", "variant_n_vertices"):
+                ax.set_xscale("log")
+    axes[0, 1].legend(fontsize=7)
+    fig.suptitle(f"Kernel on the variant against the original "
+                 f"({'; '.join(table.transfer.unique())}); kernels are 1 at y", fontsize=10)
+    return fig
+
+
+def robustness_table_main(snakemake) -> None:
+    """Rule robustness_table: one experiment's shards in one table (CSV, Markdown) and its plot."""
+    start_log(snakemake)
+    experiment = snakemake.wildcards.experiment
+    table, markdown = gathered([pd.read_csv(path) for path in snakemake.input], experiment)
+    write_table(table, snakemake.output.csv)
+    with atomic_path(snakemake.output.md) as tmp:
+        Path(tmp).write_text(markdown.to_markdown(index=False, floatfmt=".3g") + "\n")
+    save_figure(robustness_plot(table, experiment), snakemake.output.plot)
+    log.info("%d rows", len(table))
