@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
+from contextlib import contextmanager
 from dataclasses import dataclass
 from numbers import Integral
 
@@ -330,7 +331,10 @@ def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
     if len(lam) < k:
         W = w / w.sum()
         if k <= n // 2:
-            lam, phi = sla.eigsh(L, k, M=sp.diags(W).tocsc(), sigma=_EIGSH_SHIFT, which="LM")
+            # a fixed start vector: ARPACK's own depends on its earlier calls in the process
+            start = np.random.default_rng(0).standard_normal(n)
+            lam, phi = sla.eigsh(L, k, M=sp.diags(W).tocsc(), sigma=_EIGSH_SHIFT, which="LM",
+                                 v0=start)
         elif n <= DENSE_EIGEN_MAX_VERTICES:
             lam, phi = scipy.linalg.eigh(L.toarray(), np.diag(W))
         else:
@@ -422,7 +426,8 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
         h, t_prev = np.zeros(n), 0.0
         h[y] = 1.0 / W[y]
         for i in np.argsort(ts):
-            h = sla.expm_multiply(-(ts[i] - t_prev) * A, h)
+            with _seeded_global_random():
+                h = sla.expm_multiply(-(ts[i] - t_prev) * A, h)
             t_prev = ts[i]
             kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=method,
                                     seconds=time.perf_counter() - start, n_eigenpairs=None,
@@ -485,6 +490,21 @@ def _require_connected(L: sp.csc_matrix) -> None:
                           f"use one component, e.g. Mesh.submesh")
 
 
+
+
+@contextmanager
+def _seeded_global_random(seed: int = 0):
+    """numpy's global random state seeded for a block, and restored after it.
+
+    scipy's ``expm_multiply`` estimates norms of powers of its matrix with random sign vectors
+    drawn from that state, which otherwise depends on what the process drew before.
+    """
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

@@ -105,5 +105,22 @@ def test_remeshing_to_an_edge_length_retries_a_longer_edge():
     assert "1 of 2 remeshings tried were not valid meshes" in v.description
 
 
+def test_heat_kernel_and_eigenpairs_do_not_depend_on_the_random_state():
+    """expm_multiply draws from numpy's global random state, ARPACK starts from its own: the
+    same request on a new copy of the mesh, after other draws and eigensolves, gives the same bytes."""
+    from msk.spectral import heat_kernel, laplace_eigenpairs
+
+    def run():
+        mesh = msk.sphere()
+        return (heat_kernel(mesh, 5, 0.01, method="expm").values.tobytes(),
+                laplace_eigenpairs(mesh, 40)[1].tobytes())
+
+    first = run()
+    np.random.seed(12345)
+    np.random.standard_normal(1000)
+    laplace_eigenpairs(msk.torus(), 20)
+    assert run() == first
+
+
 if __name__ == "__main__":
     print(json.dumps(fingerprints()))
