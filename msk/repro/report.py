@@ -403,7 +403,7 @@ def report_markdown(claims: pd.DataFrame, results, figures) -> str:
     results, figures = Path(results), Path(figures)
     sections = ["# msk reproduction report", "",
                 "Each claim of Rustamov, *Multiscale Biharmonic Kernels* (SGP 2011), beside what this "
-                "run measured. Verdicts are computed from the tables by `experiments/report.py`; "
+                "run measured. Verdicts are computed from the tables by `msk/repro/report.py`; "
                 "provenance (commit, config, machine) is in `provenance.json`.", "",
                 "## Claims", "", claims.to_markdown(index=False), ""]
     for name, title in TABLES:
