@@ -223,7 +223,8 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
         sol = qp.solve(problem, name, tight=tight)
         cert = certify_problem(problem, sol.f)
         attempts.append({"solver": name, "tight": tight, "status": sol.status,
-                         "seconds": sol.seconds, "worst_residual": cert.worst})
+                         "seconds": sol.seconds, "worst_residual": cert.worst,
+                         "warnings": list(sol.warnings)})
         if cert.passed:
             return Kernel(values=sol.f, kind=kind, y=problem.y, t=problem.t, scale=scale,
                           t_max=t_max, solver=name, formulation=problem.formulation,

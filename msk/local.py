@@ -210,7 +210,8 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         f = np.zeros(n)
         f[vertex_map] = sol.f
         cert = certify_problem(problem, f)
-        info = {"method": "working-set", "iterations": solved, "part_vertices": len(near)}
+        info = {"method": "working-set", "iterations": solved, "part_vertices": len(near),
+                "warnings": list(sol.warnings)}
         if cert.passed:
             break
         g = gradient(L, w, f)

@@ -13,6 +13,7 @@ minimiser is unchanged and the solvers see numbers of order one.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,12 +61,14 @@ class Problem:
 
 @dataclass(frozen=True)
 class Solution:
-    """A solver's answer: ``f`` (n,), its status string, wall ``seconds`` and the ``settings`` used."""
+    """A solver's answer: ``f`` (n,) (nan where the solver failed), its status string, wall
+    ``seconds``, the ``settings`` used and the ``warnings`` it issued (their messages)."""
 
     f: np.ndarray
     status: str
     seconds: float
     settings: dict
+    warnings: tuple = ()
 
 
 def _standard_form(p: Problem):
@@ -101,14 +104,38 @@ def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
     """Solve ``p`` with ``solver`` (one of :data:`SOLVERS`); ``tight`` asks for stricter tolerances.
 
     "clarabel" is Clarabel with its QDLDL factoriser, "clarabel-faer" with its supernodal one (faer).
+    The solver's warnings are returned in the solution, not shown; a solver that raises (cvxpy's
+    SolverError on a badly conditioned problem) gives a solution of nan with status "failed: ...".
     """
     if solver in ("clarabel", "clarabel-faer"):
-        return _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")
-    if solver == "osqp":
-        return _osqp(p, tight)
-    if solver.startswith("cvxpy:"):
-        return _cvxpy(p, solver.split(":", 1)[1], tight)
-    raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
+        run = lambda: _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")  # noqa: E731
+    elif solver == "osqp":
+        run = lambda: _osqp(p, tight)  # noqa: E731
+    elif solver.startswith("cvxpy:"):
+        run = lambda: _cvxpy(p, solver.split(":", 1)[1], tight)  # noqa: E731
+    else:
+        raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            sol = run()
+        except (ArithmeticError, RuntimeError, ValueError, _cvxpy_error()) as exc:
+            if isinstance(exc, KernelError):
+                raise
+            sol = Solution(f=np.full(p.n, np.nan), status=f"failed: {type(exc).__name__}: {exc}",
+                           seconds=time.perf_counter() - start, settings={})
+    messages = tuple(dict.fromkeys(str(w.message) for w in caught))
+    return Solution(f=sol.f, status=sol.status, seconds=sol.seconds, settings=sol.settings,
+                    warnings=messages)
+
+
+def _cvxpy_error() -> type:
+    """cvxpy's SolverError if cvxpy is loaded (it is then the one that can raise it)."""
+    import sys
+
+    module = sys.modules.get("cvxpy.error")
+    return module.SolverError if module is not None else ArithmeticError
 
 
 def clarabel_for(n: int) -> str:
