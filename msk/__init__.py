@@ -13,7 +13,8 @@ from msk.io import read_mesh, write_ply, write_values
 from msk.kernel import Kernel, biharmonic_kernel, kernel, kernels, prebiharmonic_kernel, tmax
 from msk.matching import correspondence, descriptors, evaluate, separation
 from msk.mesh import Mesh
-from msk.operators import cotan_laplacian, face_areas, vertex_areas
+from msk.operators import LAPLACIANS, cotan_laplacian, face_areas, intrinsic_delaunay_laplacian, vertex_areas
+from msk.quality import MeshQuality, quality
 from msk.render import render
 from msk.shapes import Path1D, patch, sphere, torus
 from msk.spectral import biharmonic_distance, global_biharmonic_kernel, heat_kernel
@@ -21,10 +22,10 @@ from msk.spectral import biharmonic_distance, global_biharmonic_kernel, heat_ker
 __version__ = "0.1.0"
 
 __all__ = [
-    "DATASETS", "DatasetError", "Kernel", "KernelError", "Mesh", "MeshError", "Path1D",
-    "SolverError", "biharmonic_distance", "biharmonic_kernel", "correspondence", "cotan_laplacian",
-    "descriptors", "evaluate", "face_areas", "farthest_points", "global_biharmonic_kernel",
-    "heat_kernel", "interpolate", "kernel", "kernels", "load_mesh", "patch",
-    "prebiharmonic_kernel", "read_mesh", "render", "separation", "sphere", "tmax", "torus",
-    "vertex_areas", "write_ply", "write_values",
+    "DATASETS", "LAPLACIANS", "DatasetError", "Kernel", "KernelError", "Mesh", "MeshError",
+    "MeshQuality", "Path1D", "SolverError", "biharmonic_distance", "biharmonic_kernel",
+    "correspondence", "cotan_laplacian", "descriptors", "evaluate", "face_areas", "farthest_points",
+    "global_biharmonic_kernel", "heat_kernel", "interpolate", "intrinsic_delaunay_laplacian", "kernel",
+    "kernels", "load_mesh", "patch", "prebiharmonic_kernel", "quality", "read_mesh", "render",
+    "separation", "sphere", "tmax", "torus", "vertex_areas", "write_ply", "write_values",
 ]

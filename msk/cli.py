@@ -20,13 +20,18 @@ def _cmd_datasets(args) -> None:
 def _cmd_info(args) -> None:
     from msk.datasets import load_mesh
 
-    summary = load_mesh(args.mesh).summary()
+    mesh = load_mesh(args.mesh, laplacian=args.laplacian)
+    summary = mesh.summary()
     summary["valid"] = True  # load_mesh raises on an invalid mesh
+    quality = mesh.quality.as_dict()
     if args.json:
-        print(json.dumps(summary))
+        print(json.dumps(summary | quality))
         return
-    for key, value in summary.items():
-        print(f"{key:>16}: {value:.6g}" if isinstance(value, float) else f"{key:>16}: {value}")
+    advice = quality.pop("advice")
+    for key, value in (summary | quality).items():
+        print(f"{key:>19}: {value:.6g}" if isinstance(value, float) else f"{key:>19}: {value}")
+    if mesh.quality.ill_conditioned:
+        print(f"{'advice':>19}: {advice}")
 
 
 def _cmd_kernel(args) -> None:
@@ -39,7 +44,7 @@ def _cmd_kernel(args) -> None:
     if out.suffix.lower() not in (".ply", ".npy", ".csv"):
         raise ValueError(f"{out}: output must end in .ply, .npy or .csv")
     require_folder(out)  # before the solve, not after it
-    mesh = load_mesh(args.mesh)
+    mesh = load_mesh(args.mesh, laplacian=args.laplacian)
     if args.kind == "heat":
         from msk.spectral import heat_kernel
 
@@ -65,7 +70,14 @@ def _cmd_tmax(args) -> None:
     from msk.datasets import load_mesh
     from msk.kernel import tmax
 
-    print(f"{tmax(load_mesh(args.mesh), args.vertex, args.kind):.12g}")
+    print(f"{tmax(load_mesh(args.mesh, laplacian=args.laplacian), args.vertex, args.kind):.12g}")
+
+
+def _laplacian_option(p: argparse.ArgumentParser) -> None:
+    from msk.operators import LAPLACIANS
+
+    p.add_argument("--laplacian", default="cotan", choices=LAPLACIANS,
+                   help="the mesh's Laplacian: cotan (the paper's, default) or intrinsic-delaunay")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,9 +88,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("datasets", help="list the named data sets with sizes, source and licence")
     p.set_defaults(run=_cmd_datasets)
 
-    p = sub.add_parser("info", help="vertices, faces, area, components, boundary loops, validity")
+    p = sub.add_parser("info", help="vertices, faces, area, components, boundary loops, validity, "
+                                    "quality (stiffness, angles, needles, caps, tiny areas)")
     p.add_argument("mesh", help="data set name or mesh file (.obj .ply .off .stl)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    _laplacian_option(p)
     p.set_defaults(run=_cmd_info)
 
     p = sub.add_parser("kernel", help="one kernel column K(., y), written to .ply, .npy or .csv")
@@ -94,12 +108,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="P_t only: the paper's f >= 0 form or the exact |f| form")
     p.add_argument("--method", default="expm", choices=["expm", "spectral"], help="heat only")
     p.add_argument("-o", "--output", required=True, help="OUT.ply | OUT.npy | OUT.csv")
+    _laplacian_option(p)
     p.set_defaults(run=_cmd_kernel)
 
     p = sub.add_parser("tmax", help="t_max of a kernel at a vertex (area units)")
     p.add_argument("mesh")
     p.add_argument("--vertex", "-y", required=True, type=int)
     p.add_argument("--kind", required=True, choices=["prebiharmonic", "biharmonic"])
+    _laplacian_option(p)
     p.set_defaults(run=_cmd_tmax)
     return parser
 

@@ -103,8 +103,11 @@ PATH_1D = ("path1d", 2001, "1D path graph on [-1, 1] (Figure 2); msk.Path1D(), n
            "generated", "msk (Apache-2.0)")
 
 
-def load_mesh(name_or_path) -> Mesh:
+def load_mesh(name_or_path, *, laplacian: str = "cotan") -> Mesh:
     """A :class:`Mesh` by data set name (see ``msk datasets``) or from a file path.
+
+    ``laplacian`` ("cotan" or "intrinsic-delaunay") is the Laplacian the mesh carries (see
+    :class:`Mesh`).
 
     Raises
     ------
@@ -124,8 +127,10 @@ def load_mesh(name_or_path) -> Mesh:
     """
     key = str(name_or_path)
     if key in DATASETS:
-        return DATASETS[key].load()
-    if Path(key).exists() or Path(key).suffix:
-        return read_mesh(key)
-    raise DatasetError(f"unknown data set {key!r}; known: {', '.join(DATASETS)} "
-                       "(or give a path to a .obj, .ply, .off or .stl file)")
+        mesh = DATASETS[key].load()
+    elif Path(key).exists() or Path(key).suffix:
+        mesh = read_mesh(key)
+    else:
+        raise DatasetError(f"unknown data set {key!r}; known: {', '.join(DATASETS)} "
+                           "(or give a path to a .obj, .ply, .off or .stl file)")
+    return mesh if laplacian == "cotan" else mesh.with_laplacian(laplacian)

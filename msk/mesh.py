@@ -2,7 +2,8 @@
 
 A :class:`Mesh` holds ``V`` (n, 3) float64 vertex positions and ``F`` (m, 3) int64 faces.
 It never repairs itself; :meth:`Mesh.repaired` is the explicit path for users who want it.
-Operators (cotangent Laplacian, Voronoi areas) are computed once and cached.
+Operators are computed once and cached: the Laplacian a mesh carries (the cotangent one with mixed
+Voronoi areas by default, or the intrinsic Delaunay one with its lumped masses) and its quality.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from msk.errors import MeshError
-from msk.operators import cotan_laplacian, face_areas, vertex_areas, vertex_normals
+from msk.operators import LAPLACIANS, face_areas, laplacian_and_areas, vertex_normals
 
 
 class Mesh:
@@ -28,12 +29,17 @@ class Mesh:
         Triangles as vertex indices (converted to int64).
     name : str, optional
         A label used in messages and figures.
+    laplacian : {"cotan", "intrinsic-delaunay"}
+        The operator behind :attr:`laplacian` and :attr:`vertex_areas`, hence behind every kernel on
+        this mesh (see :func:`msk.operators.laplacian_and_areas`); "cotan" is the paper's.
 
     Raises
     ------
     MeshError
         If the input is not a valid triangle mesh; the message names the problem and the first
         offending vertex or face. Disconnected components and boundaries are valid.
+    ValueError
+        For an unknown ``laplacian``.
 
     Examples
     --------
@@ -43,15 +49,23 @@ class Mesh:
     (0.5, 1)
     """
 
-    def __init__(self, V, F, *, name: str | None = None):
+    def __init__(self, V, F, *, name: str | None = None, laplacian: str = "cotan"):
+        if laplacian not in LAPLACIANS:
+            raise ValueError(f"unknown laplacian {laplacian!r}; expected one of {', '.join(LAPLACIANS)}")
         self.name = name or "mesh"
+        self.laplacian_kind = laplacian
         self.V, self.F = _validated(V, F, self.name)
         self.V.setflags(write=False)
         self.F.setflags(write=False)
 
     def __repr__(self) -> str:
+        kind = "" if self.laplacian_kind == "cotan" else f", laplacian={self.laplacian_kind!r}"
         return (f"Mesh({self.name!r}, vertices={self.n_vertices}, faces={self.n_faces}, "
-                f"components={self.n_components}, boundary_loops={len(self.boundary_loops)})")
+                f"components={self.n_components}, boundary_loops={len(self.boundary_loops)}{kind})")
+
+    def with_laplacian(self, kind: str) -> Mesh:
+        """A copy of this mesh (same vertices, faces and name) carrying the Laplacian ``kind``."""
+        return Mesh(self.V, self.F, name=self.name, laplacian=kind)
 
     # ---- sizes and measures -------------------------------------------------------------
     @property
@@ -79,14 +93,26 @@ class Mesh:
 
     # ---- operators ----------------------------------------------------------------------
     @cached_property
+    def _operator(self) -> tuple[sp.csc_matrix, np.ndarray]:
+        return laplacian_and_areas(self.V, self.F, self.laplacian_kind)
+
+    @property
     def laplacian(self) -> sp.csc_matrix:
-        """(n, n) cotangent Laplacian L (symmetric PSD, rows sum to zero); see :func:`cotan_laplacian`."""
-        return cotan_laplacian(self.V, self.F)
+        """(n, n) Laplacian L of :attr:`laplacian_kind` (symmetric PSD, rows sum to zero)."""
+        return self._operator[0]
+
+    @property
+    def vertex_areas(self) -> np.ndarray:
+        """(n,) vertex areas w of :attr:`laplacian_kind` (mixed Voronoi for "cotan", lumped masses
+        for "intrinsic-delaunay"); ``w.sum()`` is :attr:`area`."""
+        return self._operator[1]
 
     @cached_property
-    def vertex_areas(self) -> np.ndarray:
-        """(n,) mixed Voronoi areas w; see :func:`vertex_areas`."""
-        return vertex_areas(self.V, self.F)
+    def quality(self):
+        """:class:`msk.quality.MeshQuality` of this mesh and its Laplacian."""
+        from msk.quality import quality
+
+        return quality(self.V, self.F, laplacian=self.laplacian_kind, operator=self._operator)
 
     @cached_property
     def vertex_normals(self) -> np.ndarray:
@@ -140,12 +166,12 @@ class Mesh:
         Returns
         -------
         sub : Mesh
-            Vertices keep their relative order; positions are shared exactly.
+            Vertices keep their relative order; positions are shared exactly; the same Laplacian kind.
         vertex_map : (n_sub,) int64
             ``vertex_map[j]`` is the vertex of ``self`` that vertex ``j`` of ``sub`` came from.
         """
         V, F, vertex_map = compact(self.V, self.F[np.asarray(faces)])
-        return Mesh(V, F, name=f"{self.name}-part"), vertex_map
+        return Mesh(V, F, name=f"{self.name}-part", laplacian=self.laplacian_kind), vertex_map
 
     def repaired(self) -> tuple[Mesh, np.ndarray]:
         """A valid copy built with pymeshlab's cleaning filters; see :func:`msk.repair.repair`."""

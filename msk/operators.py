@@ -121,3 +121,58 @@ def vertex_areas(V, F) -> np.ndarray:
     w = np.zeros(len(V))
     np.add.at(w, F.ravel(), share.ravel())
     return w
+
+
+LAPLACIANS = ("cotan", "intrinsic-delaunay")
+"""The Laplacians a :class:`msk.Mesh` can carry: the paper's cotangent one (the default) and the
+intrinsic Delaunay one of Sharp and Crane 2020."""
+
+MOLLIFY_FACTOR = 1e-5
+"""robust-laplacian's default mollification: edges lengthened by at most this times the mean edge."""
+
+
+def intrinsic_delaunay_laplacian(V, F) -> tuple[sp.csc_matrix, np.ndarray]:
+    """The intrinsic Delaunay Laplacian and its lumped masses (robust-laplacian, Sharp and Crane 2020).
+
+    The edge lengths are mollified (``MOLLIFY_FACTOR``), the intrinsic triangulation is flipped to
+    Delaunay, and the cotangent Laplacian of that triangulation is returned: every edge weight is
+    non-negative. On a mesh that is already Delaunay nothing flips and ``L`` is
+    :func:`cotan_laplacian`.
+
+    Returns
+    -------
+    L : (n, n) scipy.sparse.csc_matrix
+        Symmetric positive semidefinite, rows sum to zero (the sign of :func:`cotan_laplacian`).
+    w : (n,) float64
+        Barycentric lumped masses of the intrinsic mesh (units of ``V`` squared), rescaled by
+        ``area / sum`` so that ``w.sum()`` is the surface area of ``(V, F)`` (mollification adds
+        about 1e-5 relative area on meshes with needles, nothing otherwise).
+
+    Examples
+    --------
+    >>> import msk
+    >>> mesh = msk.patch(11)                    # a Delaunay mesh: the same L as the cotan one
+    >>> L, w = msk.intrinsic_delaunay_laplacian(mesh.V, mesh.F)
+    >>> bool(abs(L - mesh.laplacian).max() < 1e-12), round(float(w.sum()), 12)
+    (True, 1.0)
+    """
+    import robust_laplacian
+
+    V = np.array(V, dtype=np.float64)
+    F = np.array(F, dtype=np.int64)
+    L, M = robust_laplacian.mesh_laplacian(V, F, mollify_factor=MOLLIFY_FACTOR)
+    w = M.diagonal()
+    return sp.csc_matrix(L), w * (face_areas(V, F).sum() / w.sum())
+
+
+def laplacian_and_areas(V, F, kind: str = "cotan") -> tuple[sp.csc_matrix, np.ndarray]:
+    """``(L, w)`` of the Laplacian ``kind`` (one of :data:`LAPLACIANS`).
+
+    ``"cotan"``: :func:`cotan_laplacian` and the mixed Voronoi :func:`vertex_areas`;
+    ``"intrinsic-delaunay"``: :func:`intrinsic_delaunay_laplacian`.
+    """
+    if kind == "cotan":
+        return cotan_laplacian(V, F), vertex_areas(V, F)
+    if kind == "intrinsic-delaunay":
+        return intrinsic_delaunay_laplacian(V, F)
+    raise ValueError(f"unknown laplacian {kind!r}; expected one of {', '.join(LAPLACIANS)}")
