@@ -7,6 +7,8 @@ gallery: [bunny, bunny10k, cow, bone, airplane, human, human-pose-1, human-pose-
 render:
   size: 400
 solver: auto
+# the Laplacian of every mesh of the run: cotan (the paper's) or intrinsic-delaunay (Sharp and Crane 2020)
+laplacian: cotan
 # kernel centres: a vertex facing the camera of each mesh's preferred view
 centres: {cow: 231, bunny: 5867, bunny10k: 673, human: 10764, sphere: 0, patch: 840}
 figure1: {mesh: cow, y: 2610, scales: [0.002, 0.01, 0.03, 0.1, 0.3, 1.0]}  # y: tip of the nose

@@ -37,6 +37,12 @@ properties:
     type: string
     default: auto
     description: solver for every kernel of the workflow (see msk.qp.SOLVERS)
+  laplacian:
+    type: string
+    enum: [cotan, intrinsic-delaunay]
+    default: cotan
+    description: the Laplacian (and vertex areas) of every mesh of the run (see msk.Mesh); cotan is
+      the paper's, intrinsic-delaunay is robust-laplacian's (Sharp and Crane 2020)
   centres:
     type: object
     additionalProperties: {type: integer, minimum: 0}

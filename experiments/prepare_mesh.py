@@ -1,4 +1,4 @@
-"""Rule prepare_mesh: load a data set by name, validate it, store V and F."""
+"""Rule prepare_mesh: load a data set by name with the run's Laplacian, validate it, store it."""
 
 from msk.repro.kernel_tables import prepare_mesh_main
 

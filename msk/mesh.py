@@ -174,10 +174,12 @@ class Mesh:
         return Mesh(V, F, name=f"{self.name}-part", laplacian=self.laplacian_kind), vertex_map
 
     def repaired(self) -> tuple[Mesh, np.ndarray]:
-        """A valid copy built with pymeshlab's cleaning filters; see :func:`msk.repair.repair`."""
+        """A valid copy (same Laplacian kind) built with pymeshlab's cleaning filters, and the map of
+        old to new vertex ids; see :func:`msk.repair.repair`."""
         from msk.repair import repair
 
-        return repair(self.V, self.F, name=self.name)
+        mesh, old_to_new = repair(self.V, self.F, name=self.name)
+        return mesh.with_laplacian(self.laplacian_kind), old_to_new
 
     def summary(self) -> dict:
         """Sizes and topology as a plain dict (what ``msk info`` prints)."""

@@ -2,7 +2,8 @@
 compare a kernel on a mesh with the kernel on its variant.
 
 Every variant function returns a :class:`Variant`: the new mesh, a vertex correspondence with the
-original and a description. Random variants take a ``seed`` and are deterministic given it.
+original and a description. Random variants take a ``seed`` and are deterministic given it. A
+variant's mesh carries the original's Laplacian kind (see :class:`msk.Mesh`).
 
 - same connectivity (``vertex_map`` is the identity): :func:`noisy`, :func:`rigid`,
   :func:`scaled`, :func:`bent`, :func:`human_pose`;
@@ -91,7 +92,7 @@ def edge_distortion(mesh: Mesh, V) -> dict:
 
 
 def _same_connectivity(mesh: Mesh, V, kind: str, details: str) -> Variant:
-    moved = Mesh(V, mesh.F, name=f"{mesh.name}-{kind}")
+    moved = Mesh(V, mesh.F, name=f"{mesh.name}-{kind}", laplacian=mesh.laplacian_kind)
     return Variant(moved, np.arange(mesh.n_vertices), f"{kind}: {details}",
                    edge_distortion(mesh, moved.V))
 
@@ -286,7 +287,7 @@ def decimated(mesh: Mesh, n_vertices: int, *, seed=None) -> Variant:
     vertex_map[fine_to_coarse[survivors]] = survivors
     what = f"decimated: fast_simplification to {len(P)} vertices (asked {n_vertices}), seed {seed}"
     try:
-        coarse = Mesh(P, T, name=f"{mesh.name}-decimated{len(P)}")
+        coarse = Mesh(P, T, name=f"{mesh.name}-decimated{len(P)}", laplacian=mesh.laplacian_kind)
     except MeshError as exc:
         raise MeshError(f"{mesh.name}: fast_simplification's decimation to {n_vertices} vertices "
                         f"(seed {seed}) is not a valid mesh: {exc}; try another seed or "
@@ -353,7 +354,7 @@ def subdivided(mesh: Mesh, n_vertices_at_least: int, *, scheme: str = "midpoint"
                            "vertices; the vertex map would be wrong")
     vertex_map = np.concatenate([np.arange(n), np.full(len(V) - n, -1)])
     try:
-        fine = Mesh(V, F, name=f"{mesh.name}-subdivided{len(V)}")
+        fine = Mesh(V, F, name=f"{mesh.name}-subdivided{len(V)}", laplacian=mesh.laplacian_kind)
     except MeshError as exc:
         raise MeshError(f"{mesh.name}: {rounds} rounds of {scheme} subdivision (to at least "
                         f"{n_vertices_at_least} vertices) give an invalid mesh: {exc}") from exc
@@ -423,7 +424,7 @@ def remeshed(mesh: Mesh, n_vertices: int | None = None, *, target_edge: float | 
                                         max_surface_distance=max_surface_distance)
         V, F, _ = compact(V, F)
         try:
-            result = Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}")
+            result = Mesh(V, F, name=f"{mesh.name}-remeshed{len(V)}", laplacian=mesh.laplacian_kind)
         except MeshError as exc:
             tried.append((edge, len(V), str(exc)))
             return None
@@ -522,7 +523,7 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
                            "other side")
     what = f"plane_cut: {keep} side of {plane}"
     try:
-        cut = Mesh(V, F, name=f"{mesh.name}-cut")
+        cut = Mesh(V, F, name=f"{mesh.name}-cut", laplacian=mesh.laplacian_kind)
     except MeshError as exc:
         raise MeshError(f"{mesh.name}: the {keep} side of the plane cut by {plane} is not a valid "
                         f"mesh: {exc}; move the plane") from exc
@@ -536,8 +537,8 @@ def plane_cut(mesh: Mesh, normal, offset: float, *, keep: str = "positive", reme
     target_edge = mesh.mean_edge_length if target_edge is None else float(target_edge)
     # pymeshlab's defaults: 10 iterations, creases kept above 30 degrees
     fine = remeshed(cut, target_edge=target_edge, iterations=10, feature_deg=30.0)
-    return Variant(Mesh(fine.mesh.V, fine.mesh.F, name=f"{mesh.name}-cut-remeshed"), None,
-                   f"{what}, {fine.description}")
+    return Variant(Mesh(fine.mesh.V, fine.mesh.F, name=f"{mesh.name}-cut-remeshed",
+                        laplacian=mesh.laplacian_kind), None, f"{what}, {fine.description}")
 
 
 def submesh_around(mesh: Mesh, vertices, rings: int) -> Variant:

@@ -27,6 +27,7 @@ rule interpolation:
         cfg=APP["interpolation"],
         seed=APP["seed"],
         size=config["render"]["size"],
+        laplacian=config["laplacian"],
     threads: 2
     log:
         f"{LOGS}/interpolation.log",
@@ -47,6 +48,7 @@ rule app_meshes:
         cfg=APP_CORR | {"seed": APP["seed"]},
         names=APP_SHAPES,
         pairs=[(s, t) for _, s, t in APP_PAIRS],
+        laplacian=config["laplacian"],
     log:
         f"{LOGS}/app_meshes.log",
     conda:

@@ -21,9 +21,11 @@ PRODUCTS += [
 
 
 rule prepare_mesh:
-    """Load a data set by name, validate it and store its arrays and summary."""
+    """Load a data set by name with the run's Laplacian, validate it and store its arrays."""
     output:
         f"{WORK}/meshes/{{name}}.npz",
+    params:
+        laplacian=config["laplacian"],
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
     conda:

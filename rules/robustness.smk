@@ -21,6 +21,8 @@ rule resampled_mesh:
     wildcard_constraints:
         base=r"[a-z0-9]+",
         n=r"\d+",
+    params:
+        laplacian=config["laplacian"],
     log:
         f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
     conda:

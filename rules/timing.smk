@@ -26,6 +26,7 @@ rule table1_time:
         n=r"\d+",
     params:
         cfg=T1,
+        laplacian=config["laplacian"],
     log:
         f"{LOGS}/table1_time/{{shape}}_{{n}}.log",
     conda:

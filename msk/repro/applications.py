@@ -145,23 +145,25 @@ def figure7_panels(shape: Mesh, values, methods, sphere: Mesh, shown: dict, *, s
 
 
 def interpolation_main(snakemake) -> None:
-    """Rule interpolation: the sphere table and Figure 7."""
+    """Rule interpolation: the sphere table and Figure 7 (params: cfg, seed, size, laplacian)."""
     start_log(snakemake)
     cfg = snakemake.params.cfg
     seed, size, n_jobs = snakemake.params.seed, snakemake.params.size, snakemake.threads
     methods = interpolation_methods(cfg["fixed_scale"])
-    sphere = msk.sphere(cfg["sphere"])
+    laplacian = snakemake.params.laplacian
+    sphere = msk.sphere(cfg["sphere"]).with_laplacian(laplacian)
     table, shown = sphere_interpolation(sphere, cfg["anchors"], methods, seed=seed, n_jobs=n_jobs,
                                         shown_m=cfg["figure"]["sphere_anchors"])
     write_table(table, snakemake.output.csv, snakemake.output.md)
     fig_cfg = cfg["figure"]
-    images, titles = figure7_panels(msk.load_mesh(fig_cfg["mesh"]), fig_cfg["values"], methods,
-                                    sphere, shown, seed=seed, size=size, n_jobs=n_jobs)
+    shape = msk.load_mesh(fig_cfg["mesh"], laplacian=laplacian)
+    images, titles = figure7_panels(shape, fig_cfg["values"], methods, sphere, shown, seed=seed,
+                                    size=size, n_jobs=n_jobs)
     figure_grid(images, titles, ncols=len(methods) + 1, path=snakemake.output.figure)
 
 
 # --- the correspondence pairs and their landmarks ---
-def correspondence_meshes(cfg: dict) -> dict[str, Mesh]:
+def correspondence_meshes(cfg: dict, laplacian: str = "cotan") -> dict[str, Mesh]:
     """The shapes of the correspondence pairs by name.
 
     Parameters
@@ -170,6 +172,8 @@ def correspondence_meshes(cfg: dict) -> dict[str, Mesh]:
         ``poses`` (ids of the human's poses; none: no human), ``human_edge`` (remesh the human
         to this edge length in units of sqrt(area), or None), ``second`` (``mesh``, ``angle_deg``
         of its near-isometric bend).
+    laplacian : str
+        The Laplacian kind every mesh carries (see :class:`msk.Mesh`).
 
     Returns
     -------
@@ -179,17 +183,18 @@ def correspondence_meshes(cfg: dict) -> dict[str, Mesh]:
     """
     meshes = {}
     if cfg["poses"]:
-        rest = msk.load_mesh("human")
+        rest = msk.load_mesh("human", laplacian=laplacian)
         source = rest
         if cfg["human_edge"] is not None:   # an edge length in units of sqrt(area)
             source = variants.remeshed(rest, target_edge=cfg["human_edge"] * np.sqrt(rest.area)).mesh
         meshes["human"] = source
     for k in cfg["poses"]:
-        posed = msk.load_mesh(f"human-pose-{k}")
+        posed = msk.load_mesh(f"human-pose-{k}", laplacian=laplacian)
         V = posed.V if source is rest else transfer(posed.V, rest, source)
-        meshes[f"human-pose-{k}"] = Mesh(V, source.F, name=f"{source.name}-pose-{k}")
+        meshes[f"human-pose-{k}"] = Mesh(V, source.F, name=f"{source.name}-pose-{k}",
+                                         laplacian=source.laplacian_kind)
     second = cfg["second"]
-    shape = msk.load_mesh(second["mesh"])
+    shape = msk.load_mesh(second["mesh"], laplacian=laplacian)
     meshes[second["mesh"]] = shape
     bent = variants.bent(shape, angle_deg=second["angle_deg"])
     log.info("%s", bent.description)
@@ -230,10 +235,11 @@ def pair_table(meshes: dict, pairs, n_landmarks: int, seed: int) -> tuple[pd.Dat
 
 
 def app_meshes_main(snakemake) -> None:
-    """Rule app_meshes: the pairs' meshes, their landmarks (JSON) and table."""
+    """Rule app_meshes: the pairs' meshes (with the run's Laplacian, params.laplacian), their
+    landmarks (JSON) and table."""
     start_log(snakemake)
     cfg = snakemake.params.cfg
-    meshes = correspondence_meshes(cfg)
+    meshes = correspondence_meshes(cfg, snakemake.params.laplacian)
     table, landmarks = pair_table(meshes, snakemake.params.pairs, max(cfg["landmarks"]), cfg["seed"])
     for name, path in zip(snakemake.params.names, snakemake.output.meshes, strict=True):
         save_mesh(path, meshes[name])

@@ -30,9 +30,10 @@ FORMULATIONS = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("bihar
 
 
 def prepare_mesh_main(snakemake) -> None:
-    """Rule prepare_mesh: load a data set by name, validate it, store V and F."""
+    """Rule prepare_mesh: load a data set by name with the run's Laplacian (params: laplacian),
+    validate it, store V, F and the Laplacian kind."""
     start_log(snakemake)
-    mesh = msk.load_mesh(snakemake.wildcards.name)
+    mesh = msk.load_mesh(snakemake.wildcards.name, laplacian=snakemake.params.laplacian)
     log.info("%r", mesh)
     save_mesh(snakemake.output[0], mesh)
 

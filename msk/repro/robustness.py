@@ -24,7 +24,15 @@ from msk.io import atomic_path
 from msk.kernel import Kernel, kernels, tmax
 from msk.mesh import Mesh
 from msk.repro.drawing import LETTER
-from msk.repro.workflow import load_kernel, load_saved_mesh, save_figure, save_mesh, start_log, write_table
+from msk.repro.workflow import (
+    load_kernel,
+    load_saved_mesh,
+    save_figure,
+    save_mesh,
+    saved_laplacian,
+    start_log,
+    write_table,
+)
 from msk.transfer import closest_points, match_vertex, transfer
 from msk.variants import Variant
 
@@ -137,7 +145,8 @@ def save_family(path, mesh: Mesh, family, reference_scales) -> None:
     if len(reference_scales) != len(family):
         raise ValueError(f"{len(reference_scales)} reference scales for {len(family)} kernels")
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, V=mesh.V, F=mesh.F, name=mesh.name, values=np.array([k.values for k in family]),
+        np.savez(fh, V=mesh.V, F=mesh.F, name=mesh.name, laplacian=mesh.laplacian_kind,
+                 values=np.array([k.values for k in family]),
                  kinds=np.array([k.kind for k in family]), scales=np.array([k.scale for k in family]),
                  ts=np.array([k.t for k in family]), y=np.array([k.y for k in family]),
                  reference_scales=np.asarray(reference_scales, dtype=np.float64))
@@ -147,7 +156,7 @@ def load_family(path) -> tuple[Mesh, list[dict]]:
     """``(mesh, kernels)`` stored by :func:`save_family`; each kernel a dict with ``values``,
     ``kind``, ``scale``, ``t``, ``y`` and ``reference_scale``."""
     with np.load(path) as data:
-        mesh = Mesh(data["V"], data["F"], name=str(data["name"]))
+        mesh = Mesh(data["V"], data["F"], name=str(data["name"]), laplacian=saved_laplacian(data))
         family = [{"values": v, "kind": str(k), "scale": float(s), "t": float(t), "y": int(y),
                    "reference_scale": float(r)}
                   for v, k, s, t, y, r in zip(data["values"], data["kinds"], data["scales"],
@@ -259,14 +268,15 @@ def resampled(original: Mesh, n: int, name: str) -> Mesh:
         coarse = variants.decimated(mesh, n, seed=0)
         log.info("%s", coarse.description)
         mesh = coarse.mesh
-    return Mesh(mesh.V, mesh.F, name=name)
+    return Mesh(mesh.V, mesh.F, name=name, laplacian=original.laplacian_kind)
 
 
 def resampled_mesh_main(snakemake) -> None:
-    """Rule resampled_mesh: ``<data set>-sub<n>``, the data set resampled to about n vertices."""
+    """Rule resampled_mesh: ``<data set>-sub<n>``, the data set resampled to about n vertices
+    (params: laplacian, the kind it carries)."""
     start_log(snakemake)
     base, n = snakemake.wildcards.base, int(snakemake.wildcards.n)
-    original = load_mesh(base)
+    original = load_mesh(base, laplacian=snakemake.params.laplacian)
     mesh = resampled(original, n, f"{base}-sub{n}")
     save_mesh(snakemake.output[0], mesh)
     log.info("%d vertices, area %.6g (%s: %.6g)", mesh.n_vertices, mesh.area, base, original.area)

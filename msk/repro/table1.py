@@ -67,7 +67,7 @@ def heat_call(mesh, y, t, method):
     return fn
 
 
-def time_mesh(shape: str, target: int, cfg: dict) -> pd.DataFrame:
+def time_mesh(shape: str, target: int, cfg: dict, laplacian: str = "cotan") -> pd.DataFrame:
     """Every Table 1 method on ``shape`` brought to about ``target`` vertices, in this process.
 
     Parameters
@@ -76,6 +76,7 @@ def time_mesh(shape: str, target: int, cfg: dict) -> pd.DataFrame:
     target : number of vertices asked
     cfg : the config's ``table1`` (seed, centres, slow_centres, scales, whole_mesh_scales, heat_t,
         cap_seconds, repeats, repeat_below_seconds)
+    laplacian : the Laplacian kind of the mesh (see :class:`msk.Mesh`)
 
     Returns
     -------
@@ -84,16 +85,16 @@ def time_mesh(shape: str, target: int, cfg: dict) -> pd.DataFrame:
     (wall), status (ok, over cap, skipped, failed) and what the call reported (cpu_seconds, used,
     ...)
     """
-    mesh = resized(msk.load_mesh(shape), target)
+    mesh = resized(msk.load_mesh(shape, laplacian=laplacian), target)
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency, mesh.edges  # noqa: B018  (built before timing)
     n = mesh.n_vertices
     centres = [int(c) for c in np.random.default_rng(cfg["seed"]).choice(n, cfg["centres"], replace=False)]
     slow_centres = centres[:cfg["slow_centres"]]
     cap, repeats, fast = cfg["cap_seconds"], cfg["repeats"], cfg["repeat_below_seconds"]
     log.info("%s (asked %d): %d vertices; centres %s; cap %g s", mesh.name, target, n, centres, cap)
-    # the largest diagonal entry of W^-1 L on the unit-area mesh bounds ||W^-1 L|| within a factor 2:
-    # the matrix exponential's cost grows with t times it (badly shaped triangles make it large)
-    stiffness = float((mesh.laplacian.diagonal() * mesh.area / mesh.vertex_areas).max())
+    # the stiffness bounds ||W^-1 L|| on the unit-area mesh within a factor 2: the matrix
+    # exponential's cost grows with t times it (badly shaped triangles make it large)
+    stiffness = mesh.quality.stiffness
     common = {"shape": shape, "target_vertices": target, "mesh": mesh.name, "vertices": n,
               "stiffness": stiffness}
     rows = []
@@ -160,10 +161,11 @@ def time_mesh(shape: str, target: int, cfg: dict) -> pd.DataFrame:
 
 
 def time_main(snakemake) -> None:
-    """Rule ``table1_time``: wildcards shape, n; params cfg (the config's ``table1``); output[0] CSV."""
+    """Rule ``table1_time``: wildcards shape, n; params cfg (the config's ``table1``), laplacian;
+    output[0] CSV."""
     start_log(snakemake)
-    write_table(time_mesh(snakemake.wildcards.shape, int(snakemake.wildcards.n), snakemake.params.cfg),
-                snakemake.output[0])
+    write_table(time_mesh(snakemake.wildcards.shape, int(snakemake.wildcards.n), snakemake.params.cfg,
+                          snakemake.params.laplacian), snakemake.output[0])
 
 
 # The paper's Table 1 (seconds; MATLAB + MOSEK, 3.06 GHz Intel T9900 laptop, single thread).

@@ -18,7 +18,7 @@ from msk.io import atomic_path
 from msk.mesh import Mesh
 
 PACKAGES = ["msk", "numpy", "scipy", "cvxpy", "clarabel", "osqp", "pymeshlab",
-            "fast-simplification", "pandas", "matplotlib", "snakemake"]
+            "fast-simplification", "pandas", "matplotlib", "snakemake", "robust-laplacian"]
 
 
 def start_log(snakemake) -> logging.Logger:
@@ -30,14 +30,20 @@ def start_log(snakemake) -> logging.Logger:
 
 
 def save_mesh(path, mesh: Mesh) -> None:
-    """Store a mesh as ``.npz`` (V, F, name), atomically."""
+    """Store a mesh as ``.npz`` (V, F, name and its Laplacian kind), atomically."""
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, V=mesh.V, F=mesh.F, name=mesh.name)
+        np.savez(fh, V=mesh.V, F=mesh.F, name=mesh.name, laplacian=mesh.laplacian_kind)
 
 
 def load_saved_mesh(path) -> Mesh:
+    """The mesh stored by :func:`save_mesh`, carrying the Laplacian kind it was stored with."""
     with np.load(path) as data:
-        return Mesh(data["V"], data["F"], name=str(data["name"]))
+        return Mesh(data["V"], data["F"], name=str(data["name"]), laplacian=saved_laplacian(data))
+
+
+def saved_laplacian(data) -> str:
+    """The Laplacian kind stored in an ``.npz`` mesh; files written before it was stored are cotan."""
+    return str(data["laplacian"]) if "laplacian" in data.files else "cotan"
 
 
 def save_kernel(path, k) -> None:
