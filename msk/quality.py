@@ -3,9 +3,11 @@
 The number that matters for the kernels is the stiffness ``max_i (W^-1 L)_ii * Area``: the largest
 diagonal entry of the Laplace-Beltrami operator on the mesh scaled to unit area, which bounds its
 largest eigenvalue within a factor 2. It is dimensionless and invariant under scaling of the mesh.
-A uniform ``n x n`` grid of the unit square has stiffness ``4 (n - 1)**2``; the clean data sets
-measure 6.4e3 (patch) to 4.3e7 (human), their decimations 5e4 to 2.2e7, a vertex moved to within
-1e-9 of a neighbour 2e11 to 9e11, scans and CAD exports 1e8 to 5e9.
+A uniform ``n x n`` grid of the unit square has stiffness ``4 (n - 1)**2``, about 4 per vertex:
+on well-shaped meshes it grows with the vertex count, which the limit leaves room for (a 53K
+remeshed bunny: 3.8e5). Measured: the clean data sets 6.4e3 (patch) to 4.3e7 (human, whose thin
+triangles dominate), their decimations 5e4 to 2.2e7, the human subdivided to 53K 2.7e8, a vertex
+moved to within 1e-9 of a neighbour 2e11 to 2e12, scans and CAD exports 1e8 to 5e9.
 """
 
 from __future__ import annotations
