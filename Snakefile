@@ -34,6 +34,7 @@ include: "rules/kernels.smk"
 include: "rules/robustness.smk"
 include: "rules/applications.smk"
 include: "rules/timing.smk"
+include: "rules/hard_meshes.smk"
 
 
 rule all:

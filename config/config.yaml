@@ -78,3 +78,18 @@ table1:
 figure6: {mesh: cow, y: 231, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
 bench_solvers: false  # issue 4's benchmark on the 28K bunny (64 min here): paper config only
+# --- hard meshes (rules/hard_meshes.smk) ---
+# every method on meshes with slivers (msk.repro.hard_meshes.CORPUS); centres: vertex ids or
+# "stiffest" (the largest (W^-1 L)_ii); whole-mesh solvers only up to whole_mesh_max_vertices; a
+# call over cap_seconds is recorded "over cap" (and stops that whole-mesh solver for that kind)
+hard_meshes:
+  meshes: [sphere3-needle-1e-6, sphere3-needle-1e-9, sphere3-cap, sphere3-tiny-area, cow-needles-1e-8,
+           cow-cap, cow-tiny-area, cow-cut, bunny10k]
+  centres: [stiffest]
+  scales: [0.015625, 0.0625, 0.25]
+  solvers: [auto, clarabel, clarabel-faer, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS", "cvxpy:MOSEK"]
+  whole_mesh_max_vertices: 1000
+  heat_t: 0.01
+  anchors: 4
+  n_scales: 4
+  cap_seconds: 10

@@ -81,3 +81,16 @@ table1:
 figure6: {mesh: human, y: 10764, heat_t: [0.00390625, 0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 100}
 bench_solvers: true
+# --- hard meshes (rules/hard_meshes.smk): the default corpus, the decimated bunny and the 53.5K
+# subdivided human; whole-mesh solvers up to the cow's size ---
+hard_meshes:
+  meshes: [sphere3-needle-1e-6, sphere3-needle-1e-9, sphere3-cap, sphere3-tiny-area, cow-needles-1e-8,
+           cow-cap, cow-tiny-area, cow-cut, bunny10k, bunny-decimated5000, human-subdivided50000]
+  centres: [stiffest]
+  scales: [0.015625, 0.0625, 0.25]
+  solvers: [auto, clarabel, clarabel-faer, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS", "cvxpy:MOSEK"]
+  whole_mesh_max_vertices: 3000
+  heat_t: 0.01
+  anchors: 4
+  n_scales: 6
+  cap_seconds: 60

@@ -270,9 +270,40 @@ properties:
       levels: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1}
       points_per_isoline: {type: integer, minimum: 3}
     required: [mesh, y, heat_t, heat_threshold, area_tolerance, levels, points_per_isoline]
+  # --- hard meshes (rules/hard_meshes.smk) ---
+  hard_meshes:
+    type: object
+    description: every method of msk on meshes with slivers (msk.repro.hard_meshes), one row per call
+    properties:
+      meshes:
+        type: array
+        items: {type: string}
+        minItems: 1
+        description: names of msk.repro.hard_meshes.CORPUS
+      centres:
+        type: array
+        items:
+          oneOf: [{type: integer, minimum: 0}, {const: stiffest}]
+        minItems: 1
+        description: kernel centres on every mesh, vertex ids or "stiffest" (the largest (W^-1 L)_ii)
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1}
+      solvers:
+        type: array
+        items: {type: string}
+        minItems: 1
+        description: auto and names of msk.qp.SOLVERS; one not usable here is recorded as skipped
+      whole_mesh_max_vertices: {type: integer, minimum: 1,
+                                description: every solver but auto is skipped on larger meshes}
+      heat_t: {type: number, exclusiveMinimum: 0, description: heat time on the unit-area mesh}
+      anchors: {type: integer, minimum: 2, description: interpolation anchors (P_t at scale 1/anchors)}
+      n_scales: {type: integer, minimum: 2, description: B_t descriptor scales of the correspondence}
+      cap_seconds: {type: number, exclusiveMinimum: 0, description: per call}
+    required: [meshes, centres, scales, solvers, whole_mesh_max_vertices, heat_t, anchors, n_scales,
+               cap_seconds]
+    additionalProperties: false
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
 required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth,
-           robustness, table1, figure6, bench_solvers, applications]
+           robustness, table1, figure6, bench_solvers, applications, hard_meshes]
 additionalProperties: false

@@ -71,3 +71,14 @@ table1:
 figure6: {mesh: cow, y: 231, heat_t: [0.015625, 0.0625], heat_threshold: 0.1,
           area_tolerance: 0.03, levels: [0.25, 0.5, 0.75], points_per_isoline: 60}
 bench_solvers: false
+# --- hard meshes (rules/hard_meshes.smk): two meshes, two scales, three solvers; under a minute ---
+hard_meshes:
+  meshes: [sphere3-needle-1e-9, cow-needles-1e-8]
+  centres: [stiffest]
+  scales: [0.015625, 0.25]
+  solvers: [auto, clarabel, "cvxpy:CLARABEL"]
+  whole_mesh_max_vertices: 1000
+  heat_t: 0.01
+  anchors: 4
+  n_scales: 3
+  cap_seconds: 5

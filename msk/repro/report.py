@@ -372,6 +372,8 @@ TABLES = [
     ("table1_slopes.md", "Table 1: log-log slopes (C11)"),
     ("figure6.md", "Figure 6: heat, P and B of matched support (C12)"),
     ("bench_solvers.md", "Solver benchmark, 28K bunny (issue 4)"),
+    # --- hard meshes (no claim: how every method fares on slivers) ---
+    ("hard_meshes.md", "Hard meshes: every method on slivers, caps, tiny areas, boundaries"),
     ("datasets.md", "Data sets"),
 ]
 

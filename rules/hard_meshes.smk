@@ -1,0 +1,24 @@
+# Hard meshes (issue "real meshes with slivers"): needles, caps, tiny vertex areas, a decimated
+# bunny, boundaries, the subdivided human; every method of msk on each, one row per call.
+
+HARD = config["hard_meshes"]
+
+PRODUCTS += [
+    f"{RESULTS}/hard_meshes.csv",
+    f"{RESULTS}/hard_meshes.md",
+]
+
+
+rule hard_meshes:
+    """Every kernel, solver and application on each mesh of the corpus, each call under a cap."""
+    output:
+        csv=f"{RESULTS}/hard_meshes.csv",
+        md=f"{RESULTS}/hard_meshes.md",
+    params:
+        cfg=HARD,
+    log:
+        f"{LOGS}/hard_meshes.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/hard_meshes.py"
