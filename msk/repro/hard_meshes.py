@@ -394,7 +394,7 @@ def markdown_table(table: pd.DataFrame, width: int = 60) -> pd.DataFrame:
     """The columns of :data:`MARKDOWN`, statuses cut to ``width`` characters (for the report)."""
     out = table.reindex(columns=MARKDOWN).copy()
     out["status"] = [s if len(s) <= width else s[:width - 3] + "..." for s in out.status]
-    return out
+    return out.astype(object).where(out.notna(), "")
 
 
 def hard_meshes_main(snakemake) -> None:
