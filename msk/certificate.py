@@ -59,8 +59,14 @@ class Certificate:
         residuals before they are divided by their amplification."""
         return max(self.center, self.integral, self.budget, self.complementarity, self.accuracy)
 
+    @property
+    def amplified(self) -> bool:
+        """True where the optimality residual passes only in units of its amplification (next
+        to slivers): the values are then as exact as the mesh allows, not to the tolerance."""
+        return max(self.stationarity, self.dual) > TOLERANCE
+
     def as_dict(self) -> dict:
-        return asdict(self) | {"worst": self.worst}
+        return asdict(self) | {"worst": self.worst, "amplified": self.amplified}
 
 
 def gradient(L, w, f) -> np.ndarray:

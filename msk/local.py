@@ -79,7 +79,11 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     cert = certify_problem(problem, f) if f is not None else None
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     method = "active-set"
-    if cert is None or not cert.passed:
+    # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
+    # slivers (a residual passed only in units of its amplification) the working set's
+    # interior-point solve of the unsquared form is the more accurate one (on an icosphere with a
+    # cap, 1.6e-5 against two interior-point answers that agree to 1e-11)
+    if cert is None or not cert.passed or cert.amplified:
         method = "working-set"
         f, cert, info = working_set(mesh, problem, region | last)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
