@@ -295,7 +295,8 @@ def biharmonic_distance(domain, y: int, *, k_eig: int | None = None) -> np.ndarr
 # ---- eigenpairs ---------------------------------------------------------------------------
 
 def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """The ``k`` smallest eigenpairs of the unit-area domain, cached and grown on demand.
+    """The ``k`` smallest eigenpairs of the unit-area domain, cached (the same bytes for the same
+    ``k``, whatever was asked before).
 
     Solves ``L phi = lambda (W / A) phi`` with ``phi' (W / A) phi = I`` by
     ``scipy.sparse.linalg.eigsh`` in shift-invert mode (shift ``-1e-2``), or by a dense solver
@@ -326,9 +327,11 @@ def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
     n = len(w)
     if not 1 <= k <= n:
         raise KernelError(f"k={k} eigenpairs is out of range: the valid range is 1..{n}")
-    cache = _cache(domain)
-    lam, phi = cache.get("eigenpairs", (np.empty(0), np.empty((n, 0))))
-    if len(lam) < k:
+    # cached per number solved for, so that a request's answer does not depend on what was asked
+    # before (eigsh's first k pairs differ in their last bits with the number it is asked for)
+    cache = _cache(domain).setdefault("eigenpairs", {})
+    solved = k if k <= n // 2 else n
+    if solved not in cache:
         W = w / w.sum()
         if k <= n // 2:
             # a fixed start vector: ARPACK's own depends on its earlier calls in the process
@@ -342,8 +345,8 @@ def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
                               f"{n // 2} and the dense solver n <= {DENSE_EIGEN_MAX_VERTICES}; "
                               f"use method='expm'")
         order = np.argsort(lam)
-        lam, phi = _frozen(lam[order]), _frozen(phi[:, order])
-        cache["eigenpairs"] = (lam, phi)
+        cache[solved] = (_frozen(lam[order]), _frozen(phi[:, order]))
+    lam, phi = cache[solved]
     return lam[:k], phi[:, :k]
 
 
@@ -433,9 +436,10 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
                                     seconds=time.perf_counter() - start, n_eigenpairs=None,
                                     truncation=None, mass=float(W @ h))
     else:
-        lam, phi = _eigenpairs_for(domain, n, -math.log(tol) / ts.min())
         for i in np.argsort(ts):
             cut = -math.log(tol) / ts[i]
+            # the eigenpairs a single call at this t would use (the same bytes as it)
+            lam, phi = _eigenpairs_for(domain, n, cut)
             m = min(len(lam), int(np.searchsorted(lam, cut, side="right")) + 1)
             h = phi[:, :m] @ (np.exp(-ts[i] * lam[:m]) * phi[y, :m])
             truncation = 0.0 if m == n else float(np.exp(-ts[i] * lam[m - 1]))
@@ -449,8 +453,7 @@ def _eigenpairs_for(domain, n: int, lam_needed: float) -> tuple[np.ndarray, np.n
     """Eigenpairs up to one above ``lam_needed`` (or all n): k doubles, or jumps by Weyl's law;
     straight to all n by the dense solver when more than n / 4 are needed and n is small enough
     (eigsh for 1,100 pairs of 3,000 vertices takes minutes, the dense solver 18 to 50 s)."""
-    cached = _cache(domain).get("eigenpairs")
-    k = min(n, max(_EIGSH_START, len(cached[0]) if cached else 0))
+    k = min(n, _EIGSH_START)
     lam, phi = laplace_eigenpairs(domain, k)
     while lam[-1] <= lam_needed and k < n:
         # Weyl's law: lambda_k grows linearly in k on a surface (faster on a curve)

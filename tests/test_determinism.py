@@ -116,6 +116,9 @@ def test_heat_kernel_and_eigenpairs_do_not_depend_on_the_random_state():
                 laplace_eigenpairs(mesh, 40)[1].tobytes())
 
     first = run()
+    later = msk.sphere()
+    laplace_eigenpairs(later, 64)                    # a larger request first, on the same mesh
+    assert laplace_eigenpairs(later, 40)[1].tobytes() == first[1]
     np.random.seed(12345)
     np.random.standard_normal(1000)
     laplace_eigenpairs(msk.torus(), 20)
