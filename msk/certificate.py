@@ -31,6 +31,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from msk.quality import stiffness
+
 SUPPORT_TOL = 1e-7      # |f_i| above this (kernels are 1 at y) counts as support
 TOLERANCE = 1e-5        # largest relative residual (feasibility) and accuracy a certified kernel may have
 
@@ -157,7 +159,7 @@ def certify(L, w, y: int, t: float, f, *, zero_mean: bool, formulation: str,
         budget=max(budget_used - t, 0.0) / t,
         stationarity=stationarity, dual=dual, complementarity=complementarity,
         lam=lam, mu=mu, budget_active=bool(budget_active), passed=False, accuracy=accuracy,
-        stiffness=float((L.diagonal() / w).max() * w.sum()))
+        stiffness=stiffness(L, w))
     return Certificate(**(asdict(cert) | {"passed": bool(cert.worst <= tolerance)}))
 
 

@@ -84,6 +84,14 @@ class MeshQuality:
                 "ill_conditioned": self.ill_conditioned, "advice": self.advice}
 
 
+def stiffness(L, w) -> float:
+    """``max_i (W^-1 L)_ii * sum(w)`` (dimensionless, scale-invariant): the largest diagonal entry
+    of the Laplace-Beltrami operator of the mesh scaled to unit area. ``L`` (n, n) sparse, ``w``
+    (n,) vertex areas."""
+    w = np.asarray(w, dtype=np.float64)
+    return float((L.diagonal() / w).max() * w.sum())
+
+
 def corner_angles(V, F) -> np.ndarray:
     """(m, 3) angle at each corner of each triangle, degrees (``atan2`` of sine and cosine)."""
     V = np.asarray(V, dtype=np.float64)
@@ -123,7 +131,7 @@ def quality(V, F, *, laplacian: str = "cotan", operator=None) -> MeshQuality:
     >>> round(q.stiffness, 9), q.ill_conditioned   # 4 (n - 1)**2 for an n x n grid
     (400.0, False)
     """
-    from msk.operators import face_areas, laplacian_and_areas
+    from msk.operators import laplacian_and_areas
 
     L, w = laplacian_and_areas(V, F, laplacian) if operator is None else operator
     angles = corner_angles(V, F)
@@ -132,7 +140,7 @@ def quality(V, F, *, laplacian: str = "cotan", operator=None) -> MeshQuality:
     mean = w.mean()
     return MeshQuality(
         laplacian=laplacian,
-        stiffness=float((L.diagonal() / w).max() * face_areas(V, F).sum()),
+        stiffness=stiffness(L, w),
         smallest_angle=float(angles.min()),
         needles=int((small & ~cap).sum()),
         caps=int(cap.sum()),

@@ -57,7 +57,7 @@ def test_builders_give_valid_meshes_far_stiffer_than_the_clean_one(name):
     clean = CLEAN[name.split("-")[0]]()
     assert isinstance(mesh, msk.Mesh) and mesh.name == name
     np.testing.assert_array_equal(mesh.F, clean.F)           # vertices moved, connectivity kept
-    assert hm.stiffness(mesh) > 100 * hm.stiffness(clean)
+    assert mesh.quality.stiffness > 100 * clean.quality.stiffness
     moved = np.flatnonzero((mesh.V != clean.V).any(axis=1))
     assert 1 <= len(moved) <= 7
 

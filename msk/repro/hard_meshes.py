@@ -59,11 +59,6 @@ COLUMNS = ["mesh", "vertices", "stiffness", "y", "method", "kind", "scale", "sol
 
 # ---- the corpus ------------------------------------------------------------------------------
 
-def stiffness(mesh: Mesh) -> float:
-    """``max_i (W^-1 L)_ii * Area`` (dimensionless): large on meshes with slivers."""
-    return float((mesh.laplacian.diagonal() / mesh.vertex_areas).max() * mesh.area)
-
-
 def stiffest_vertex(mesh: Mesh) -> int:
     """The vertex of the largest ``(W^-1 L)_ii``."""
     return int(np.argmax(mesh.laplacian.diagonal() / mesh.vertex_areas))
@@ -282,7 +277,7 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     """
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency, mesh.edges  # noqa: B018  (shared by children)
     cap = float(cfg["cap_seconds"])
-    common = {"mesh": mesh.name, "vertices": mesh.n_vertices, "stiffness": stiffness(mesh)}
+    common = {"mesh": mesh.name, "vertices": mesh.n_vertices, "stiffness": mesh.quality.stiffness}
     unavailable = {s: solver_available(s) for s in cfg["solvers"]}
     over_cap = {}   # (kind, whole-mesh solver) -> the scale at which it went over the cap
     rows = []
@@ -380,7 +375,7 @@ def corpus_table(names, cfg: dict) -> pd.DataFrame:
     for name in names:
         start = time.perf_counter()
         mesh = build(name)
-        log.info("%r: stiffness %.3g, built in %.1f s", mesh, stiffness(mesh),
+        log.info("%r: stiffness %.3g, built in %.1f s", mesh, mesh.quality.stiffness,
                  time.perf_counter() - start)
         tables.append(method_table(mesh, cfg))
     return pd.concat(tables, ignore_index=True)
