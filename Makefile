@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke paper lint report slurm-start slurm-stop slurm-check
+.PHONY: reproduce test smoke paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
 
 $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
@@ -51,3 +51,8 @@ slurm-stop:
 
 slurm-check: $(VENV)/.installed-cluster
 	bash cluster/slurm-check.sh
+
+# Opt-in, not in CI (about 40 minutes): CI, make smoke five times, --cores 1 and make reproduce on
+# fresh clones of HEAD, and their tables compared (checks/fresh-clone-runs.sh; OUT=/tmp/msk-fresh).
+fresh-clone-check:
+	bash checks/fresh-clone-runs.sh
