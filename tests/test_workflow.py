@@ -1,9 +1,9 @@
-"""The CI check that claim verdicts do not regress (msk.repro.workflow.verdict_regressions)."""
+"""msk.repro.workflow: the CI check that claim verdicts do not regress, and a rule's BLAS threads."""
 
 import pandas as pd
 import pytest
 
-from msk.repro.workflow import verdict_regressions
+from msk.repro.workflow import start_log, verdict_regressions
 
 
 def claims(**verdicts):
@@ -33,3 +33,16 @@ def test_an_unchecked_claim_may_get_worse():
 def test_an_unknown_verdict_is_an_error_naming_it():
     with pytest.raises(ValueError, match="'passed'"):
         verdict_regressions(claims(C1="passed"), claims(C1="reproduced"))
+
+
+def test_a_rule_computes_with_one_blas_thread(tmp_path):
+    """Snakemake exports the rule's threads as OPENBLAS_NUM_THREADS; start_log brings BLAS back to
+    one thread, so that a table does not change in its last bits with the cores given."""
+    from types import SimpleNamespace
+
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    threadpool_limits(2)
+    start_log(SimpleNamespace(log=[tmp_path / "rule.log"], rule="a_rule"))
+    blas = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+    assert blas and all(n == 1 for n in blas)

@@ -22,7 +22,13 @@ PACKAGES = ["msk", "numpy", "scipy", "cvxpy", "clarabel", "osqp", "pymeshlab",
 
 
 def start_log(snakemake) -> logging.Logger:
-    """Send this rule's log records and warnings to its ``log:`` file."""
+    """Send this rule's log records and warnings to its ``log:`` file, and compute with one BLAS
+    thread: Snakemake sets ``OPENBLAS_NUM_THREADS`` to the rule's threads (meant here for its
+    process pool), and BLAS on more threads sums in another order, so a table would change in its
+    last bits with the cores the run was given."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
     logging.basicConfig(filename=str(snakemake.log[0]), filemode="w", level=logging.INFO,
                         format="%(asctime)s %(levelname)s %(message)s", force=True)
     logging.captureWarnings(True)
