@@ -2,7 +2,7 @@
 
 Every kernel on a small hard mesh with solver "auto" comes back certified, with no warning let out,
 and within 1e-6 of an independent whole-mesh answer (cvxpy's Clarabel on the paper's form). Before
-the certificate followed the conditioning (msk/certificate.py), 14 of these 20 cases raised
+the certificate followed the conditioning (msk/certificate.py), 11 of these 20 cases raised
 SolverError, 3 let cvxpy's own SolverError through msk.kernel and 11 let cvxpy's "Solution may be
 inaccurate" UserWarning out.
 """
