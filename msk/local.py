@@ -81,8 +81,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     method = "active-set"
     # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
     # slivers (a residual passed only in units of its amplification) the working set's
-    # interior-point solve of the unsquared form is the more accurate one (on an icosphere with a
-    # cap, 1.6e-5 against two interior-point answers that agree to 1e-11)
+    # interior-point solve of the unsquared form is the more accurate one (tests/test_hard_meshes.py,
+    # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this)
     if cert is None or not cert.passed or cert.amplified:
         method = "working-set"
         f, cert, info = working_set(mesh, problem, region | last)

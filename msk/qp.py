@@ -107,35 +107,34 @@ def solve(p: Problem, solver: str, *, tight: bool = False) -> Solution:
     The solver's warnings are returned in the solution, not shown; a solver that raises (cvxpy's
     SolverError on a badly conditioned problem) gives a solution of nan with status "failed: ...".
     """
-    if solver in ("clarabel", "clarabel-faer"):
-        run = lambda: _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")  # noqa: E731
-    elif solver == "osqp":
-        run = lambda: _osqp(p, tight)  # noqa: E731
-    elif solver.startswith("cvxpy:"):
-        run = lambda: _cvxpy(p, solver.split(":", 1)[1], tight)  # noqa: E731
-    else:
-        raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            sol = run()
-        except (ArithmeticError, RuntimeError, ValueError, _cvxpy_error()) as exc:
-            if isinstance(exc, KernelError):
-                raise
-            sol = Solution(f=np.full(p.n, np.nan), status=f"failed: {type(exc).__name__}: {exc}",
-                           seconds=time.perf_counter() - start, settings={})
+            sol = _run(p, solver, tight)
+        except KernelError:
+            raise
+        except (ArithmeticError, RuntimeError, ValueError) as exc:
+            sol = _failed(p, exc, time.perf_counter() - start)
     messages = tuple(dict.fromkeys(str(w.message) for w in caught))
     return Solution(f=sol.f, status=sol.status, seconds=sol.seconds, settings=sol.settings,
                     warnings=messages)
 
 
-def _cvxpy_error() -> type:
-    """cvxpy's SolverError if cvxpy is loaded (it is then the one that can raise it)."""
-    import sys
+def _run(p: Problem, solver: str, tight: bool) -> Solution:
+    if solver in ("clarabel", "clarabel-faer"):
+        return _clarabel(p, tight, "faer" if solver == "clarabel-faer" else "qdldl")
+    if solver == "osqp":
+        return _osqp(p, tight)
+    if solver.startswith("cvxpy:"):
+        return _cvxpy(p, solver.split(":", 1)[1], tight)
+    raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(SOLVERS)}")
 
-    module = sys.modules.get("cvxpy.error")
-    return module.SolverError if module is not None else ArithmeticError
+
+def _failed(p: Problem, exc: Exception, seconds: float) -> Solution:
+    """The solution of a solver that raised ``exc``: nan values, the error as its status."""
+    return Solution(f=np.full(p.n, np.nan), status=f"failed: {type(exc).__name__}: {exc}",
+                    seconds=seconds, settings={})
 
 
 def clarabel_for(n: int) -> str:
@@ -212,7 +211,10 @@ def _cvxpy(p: Problem, name: str, tight: bool) -> Solution:
                    for key, value in options.items()}
     problem = cp.Problem(objective, constraints)
     start = time.perf_counter()
-    problem.solve(solver=name, **options)
+    try:
+        problem.solve(solver=name, **options)
+    except cp.error.SolverError as exc:
+        return _failed(p, exc, time.perf_counter() - start)
     seconds = time.perf_counter() - start
     values = f.value if f.value is not None else np.full(p.n, np.nan)
     return Solution(f=np.asarray(values), status=str(problem.status), seconds=seconds,

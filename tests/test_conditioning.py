@@ -4,8 +4,7 @@ solve, an answer perturbed beyond the accuracy fails, and no solver warning esca
 The mesh: an icosphere (642 vertices) with vertex 0 moved to 1e-9 from a neighbour, stiffness
 max (W^-1 L)_ii Area 2.4e11 (the clean icosphere: 3.5e3). Before the certificate fitted its
 multipliers with each vertex weighted by the size of its gradient's terms, every kernel centred at
-the needle was refused (residuals 1.6e-4 to 0.22 at t_max/64, /16 and /4) although Clarabel and
-cvxpy's Clarabel agreed to 1e-8.
+the needle was refused although Clarabel and cvxpy's Clarabel agreed on it.
 """
 
 import warnings

@@ -221,7 +221,7 @@ def _caught(fn: Callable[[], dict]) -> Callable[[], dict]:
 def _kernel_info(k) -> dict:
     cert = k.certificate
     return {"solver_used": k.solver, "kkt_worst": float(cert.worst),
-            "accuracy": getattr(cert, "accuracy", None), "attempts": len(k.attempts),
+            "accuracy": cert.accuracy, "attempts": len(k.attempts),
             "note": f"support {int(k.support.sum())} vertices"
                     + ("" if cert.passed else ", certificate failed")}
 
@@ -271,8 +271,8 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     farthest from it, B_t descriptors). status is "ok", "SolverError: ..." (msk's), "error:
     ..." (any other exception, named with its module if not msk's or a builtin), "over cap" or
     "skipped: ..." (a solver not usable here; a whole-mesh solver above the size, or after it went
-    over the cap for the same kind on this mesh); kkt_worst and accuracy (``Certificate.accuracy`` where the
-    certificate has it) for kernels; attempts the solves tried (a SolverError's message lists
+    over the cap for the same kind on this mesh); kkt_worst and accuracy (``Certificate.accuracy``)
+    for kernels; attempts the solves tried (a SolverError's message lists
     them); warnings the number caught and the first; seconds the call's wall time in its child.
     """
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency, mesh.edges  # noqa: B018  (shared by children)
