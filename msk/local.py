@@ -18,8 +18,10 @@ Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certifi
    dual condition fails, ``R`` grows (violators plus a ring) and the part is solved again.
 
 :func:`solve` runs them in that order from a start region: the smallest ring of y whose area is
-:data:`START_AREA` times t, or, along the scales of one centre, the previous kernel's support grown
-in proportion to t. Nothing here holds a dense matrix.
+:data:`START_AREA` times t where that ring is small; else the support of the kernel of a coarse
+version of the problem (:mod:`msk.coarse`, about a tenth of the vertices); or, along the scales of
+one centre, the previous kernel's support grown in proportion to t. Nothing here holds a dense
+matrix.
 """
 
 from __future__ import annotations
@@ -32,11 +34,21 @@ import scipy.sparse as sp
 
 from msk import qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
+from msk.coarse import predicted_support
 
 # cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
 START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
 # fraction of the mesh above which a region goes to the whole-mesh solver (benchmarks/bench_solvers.py)
-LARGE = 0.5
+LARGE = 0.75
+# a cold start region of more vertices than this is replaced by the coarse problem's prediction
+# (the ring rule overshoots where the support's area is far below START_AREA t, e.g. B_t on meshes
+# whose t_max is of the order of their area)
+PREDICT_FROM = 5000
+# rings added to the predicted support: an aggregate is about two rings wide
+PREDICTED_RINGS = 2
+# the active set's budget for |f| (B_t) from a predicted region, in factorisations of its size:
+# from there it either converges in a few or not at all (benchmarks/bench_large_support.py)
+EXACT_PREDICTED_BUDGET = 6.0
 
 
 @dataclass(frozen=True)
@@ -61,7 +73,8 @@ class LocalSolution:
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
           start_t: float | None = None) -> LocalSolution | None:
-    """The kernel of ``problem`` by the active set, then the working set; None if neither certifies.
+    """The kernel of ``problem`` by the active set, then the working set; None if neither certifies
+    or the start region is more than :data:`LARGE` of the mesh (the whole-mesh solver's case).
 
     Parameters
     ----------
@@ -71,13 +84,20 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     start_t : float, the budget of ``start``
     """
     begin = time.perf_counter()
-    region, signs = start_region(mesh, problem, start, start_t)
+    region, signs, predicted = start_region(mesh, problem, start, start_t)
     if region.sum() > LARGE * problem.n:
         return None
     attempts = []
-    f, last, info = active_set(problem, region, signs)
+    # for |f| from a predicted region the active set gets a few factorisations: it converges in
+    # that many or not at all (on large supports it cannot settle B_t's sign pattern), and then
+    # the working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py)
+    exact = problem.formulation == "exact"
+    f, last, info = active_set(problem, region, signs,
+                               budget=EXACT_PREDICTED_BUDGET if predicted and exact else 40.0)
     cert = certify_problem(problem, f) if f is not None else None
-    attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
+    attempts.append(info | {"worst_residual": cert.worst if cert else np.inf,
+                            "start": "coarse" if predicted else "warm" if start is not None
+                            else "rings"})
     method = "active-set"
     # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
     # slivers (a residual passed only in units of its amplification) the working set's
@@ -85,7 +105,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this)
     if cert is None or not cert.passed or cert.amplified:
         method = "working-set"
-        f, cert, info = working_set(mesh, problem, region | last)
+        f, cert, info = working_set(mesh, problem, region if predicted else region | last)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
         return None
@@ -99,10 +119,15 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     Returns
     -------
     region : (n,) bool
-        Cold: the smallest ring of y of area >= START_AREA * t. Warm: the support of ``start``,
-        grown ring by ring until its area is 1.2 t / start_t times the support's area.
+        Warm: the support of ``start``, grown ring by ring until its area is 1.2 t / start_t times
+        the support's area. Cold: the smallest ring of y of area >= START_AREA * t if that has at
+        most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh; else the support of
+        the coarse kernel (:func:`msk.coarse.predicted_support`) grown by
+        :data:`PREDICTED_RINGS` rings (the ring of y where the coarse problem has no answer, e.g.
+        t below its t_min).
     signs : (n,) float or None
         ``sign(start)`` on its support (0 elsewhere), None for a cold start.
+    predicted : bool, whether ``region`` is the coarse prediction
     """
     w, y = problem.w, problem.y
     if start is None:
@@ -117,8 +142,16 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     while True:
         grown = grown | (mesh.adjacency @ grown)
         if w[grown].sum() >= target or grown.all() or np.array_equal(grown, region):
-            return grown, signs
+            break
         region = grown
+    if start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
+        predicted = predicted_support(mesh, problem)
+        if predicted is not None:
+            predicted[y] = True
+            for _ in range(PREDICTED_RINGS):
+                predicted = predicted | (mesh.adjacency @ predicted)
+            return predicted, None, True
+    return grown, signs, False
 
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,

@@ -71,7 +71,7 @@ def test_active_set_fixed_point_is_exact(meshes):
     the two-ring of its support (the locality the method relies on)."""
     mesh = meshes["sphere3"]
     problem = _problem(mesh, 0, "prebiharmonic", "nonneg", 1 / 64)
-    region, signs = local.start_region(mesh, problem)
+    region, signs, _ = local.start_region(mesh, problem)
     f, _, info = local.active_set(problem, region, signs)
     assert f is not None and info["iterations"] <= 10
     cert = certify(problem.L, problem.w, 0, problem.t, f, zero_mean=False, formulation="nonneg")
@@ -103,7 +103,7 @@ def test_a_stopped_active_set_hands_its_last_support_to_the_working_set(meshes):
     mesh = meshes["cow"]
     y = _centre(mesh)
     problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
-    region, signs = local.start_region(mesh, problem)
+    region, signs, _ = local.start_region(mesh, problem)
     f, last, info = local.active_set(problem, region, signs, max_iter=3)
     assert f is None and info["converged"] is False and info["support"] == last.sum()
     g, cert, info = local.working_set(mesh, problem, region | last)

@@ -1,0 +1,90 @@
+"""Benchmark: the active set on large supports, from three starts, against whole-mesh Clarabel.
+
+On the 28K-vertex bunny, at the first of bench_solvers.py's seeded centres, P_t (nonneg) at
+t_max/16 and t_max/4 and B_t at t_max/64, t_max/16 and t_max/4: whole-mesh ``clarabel-faer`` (the
+baseline and the reference kernel), then :func:`msk.local.active_set` (up to 40 iterations, no
+budget) from
+
+- ``reference``: the reference kernel's own support and signs;
+- ``coarse``: the coarse problem's prediction (:func:`msk.coarse.predicted_support`, grown by
+  :data:`msk.local.PREDICTED_RINGS`), the cold start of ``auto`` on supports this large;
+- ``whole``: every vertex;
+
+and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support.csv``: per row the
+start, iterations, whether it converged, seconds, the ratio to the baseline's seconds and the
+largest difference to the reference. Run from the repository root::
+
+    .venv/bin/python benchmarks/bench_large_support.py
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import msk
+from msk import coarse, local, qp
+from msk.certificate import SUPPORT_TOL
+from msk.io import atomic_path
+from msk.kernel import kernel, tmax
+
+CELLS = [("prebiharmonic", 1 / 16), ("prebiharmonic", 1 / 4), ("biharmonic", 1 / 64),
+         ("biharmonic", 1 / 16), ("biharmonic", 1 / 4)]
+
+
+def main() -> None:
+    out = Path("benchmarks/out")
+    out.mkdir(parents=True, exist_ok=True)
+    mesh = msk.load_mesh("bunny")
+    mesh.laplacian, mesh.vertex_areas, mesh.adjacency  # noqa: B018
+    y = int(np.random.default_rng(0).integers(0, mesh.n_vertices, 5)[0])
+    rows = []
+    for kind, scale in CELLS:
+        t_max = tmax(mesh, y, kind)
+        exact = kind == "biharmonic"
+        problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y,
+                             t=scale * t_max, zero_mean=exact,
+                             formulation="exact" if exact else "nonneg")
+        begin = time.perf_counter()
+        reference = qp.solve(problem, "clarabel-faer").f
+        baseline = time.perf_counter() - begin
+        base = {"kind": kind, "scale": scale, "centre": y, "baseline_seconds": baseline,
+                "support": int((np.abs(reference) > SUPPORT_TOL).sum())}
+        rows.append(base | {"start": "clarabel-faer (baseline)", "seconds": baseline})
+        support = np.abs(reference) > SUPPORT_TOL
+        predicted = coarse.predicted_support(mesh, problem)
+        for _ in range(local.PREDICTED_RINGS):
+            predicted = predicted | (mesh.adjacency @ predicted)
+        starts = {"reference": (support, np.sign(reference)), "coarse": (predicted, None),
+                  "whole": (np.ones(mesh.n_vertices, bool), None)}
+        for name, (region, signs) in starts.items():
+            begin = time.perf_counter()
+            f, _, info = local.active_set(problem, region, signs if exact else None,
+                                          patience=40, max_iter=40, budget=1e9)
+            seconds = time.perf_counter() - begin
+            rows.append(base | {"start": name, "start_vertices": int(region.sum()),
+                                "iterations": info["iterations"],
+                                "converged": info.get("converged", True), "seconds": seconds,
+                                "max_abs_diff": np.abs(f - reference).max() if f is not None
+                                else np.nan})
+            print(rows[-1], flush=True)
+        begin = time.perf_counter()
+        auto = kernel(mesh, y, kind, scale=scale, t_max=t_max)
+        rows.append(base | {"start": "auto", "seconds": time.perf_counter() - begin,
+                            "method": auto.solver if auto.solver != "local"
+                            else auto.attempts[-1]["method"],
+                            "max_abs_diff": np.abs(auto.values - reference).max()})
+        print(rows[-1], flush=True)
+    table = pd.DataFrame(rows)
+    table["ratio_to_baseline"] = table.seconds / table.baseline_seconds
+    with atomic_path(out / "bench_large_support.csv") as tmp:
+        table.to_csv(tmp, index=False)
+    print(table.drop(columns=["centre", "baseline_seconds"]).to_markdown(index=False,
+                                                                        floatfmt=".3g"))
+
+
+if __name__ == "__main__":
+    main()
