@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from msk import local, qp
+from msk import kkt, local, qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
 from msk.checks import check_kind, check_vertex
 from msk.errors import KernelError, SolverError
@@ -24,6 +24,7 @@ from msk.spectral import global_biharmonic_kernel
 
 FORMULATIONS = ("nonneg", "exact")
 FALLBACK = "clarabel"
+DESCENT_STEPS = 200     # steps of msk.kkt.descent before a kernel falls to the next solver
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,8 @@ class Kernel:
         The budget at which the L1 constraint stops binding (units of area; see :func:`tmax`).
     solver : str
         What produced ``values``: a name of :data:`msk.qp.SOLVERS` (with "+polish" when active-set
-        steps finished it), "local" (:mod:`msk.local`) or "limit" (the closed form at scale >= 1).
+        steps finished it, "+descent" when that solver's answer failed and :func:`msk.kkt.descent`
+        found the kernel), "local" (:mod:`msk.local`) or "limit" (the closed form at scale >= 1).
     formulation : str
         "nonneg" (the paper's f >= 0 form of P_t) or "exact" (the |f| form; always for B_t).
     seconds : float
@@ -211,9 +213,11 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
 
 
 def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
-    """Solve; on a failed certificate retry tighter, then with Clarabel, then with Clarabel through
-    cvxpy; else raise SolverError."""
+    """Solve; on a failed certificate polish, then (once) descend from the smallest-budget kernel
+    (:func:`_descend`), then retry tighter, then with Clarabel, then with Clarabel through cvxpy;
+    else raise SolverError."""
     attempts = []
+    descended = False
     plan = [(solver, False), (solver, True)]
     if solver != FALLBACK:
         plan.append((FALLBACK, True))
@@ -230,11 +234,15 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
                           t_max=t_max, solver=name, formulation=problem.formulation,
                           seconds=sol.seconds, certificate=cert, attempts=attempts)
         polished = _polish(problem, sol.f)
+        if polished is None and not descended:
+            descended = True
+            polished = _descend(problem, attempts)
         if polished is not None:
             f, cert, info = polished
             attempts.append(info | {"worst_residual": cert.worst})
             return Kernel(values=f, kind=kind, y=problem.y, t=problem.t, scale=scale,
-                          t_max=t_max, solver=f"{name}+polish", formulation=problem.formulation,
+                          t_max=t_max, solver=f"{name}+{info['method']}",
+                          formulation=problem.formulation,
                           seconds=sol.seconds + info["seconds"], certificate=cert,
                           attempts=attempts)
     raise SolverError(f"no solver certified {kind} at vertex {problem.y}, t = {problem.t:.6g}: "
@@ -260,6 +268,32 @@ def _polish(problem: qp.Problem, f):
         return None
     cert = certify_problem(problem, polished)
     return (polished, cert, info | {"method": "polish"}) if cert.passed else None
+
+
+def _descend(problem: qp.Problem, attempts: list):
+    """The kernel by :func:`msk.kkt.descent` from the smallest-budget kernel; ``(f, certificate,
+    info)`` if it certifies, else None (and the try is added to ``attempts``).
+
+    Next to a needle at budgets below about twice the area of its two vertices, the budget keeps
+    the needle's edge stretched: the objective is 1e18 times the part that decides the kernel away
+    from the needle, which no interior-point answer resolves (Clarabel stops with
+    InsufficientProgress, SCS calls the problem infeasible) and the LDL' of Q = L W^-1 L in the
+    polish loses entirely. The supports there are a few vertices, which the primal active set on
+    the unsquared system reaches in under ten steps (tests/test_hard_meshes.py,
+    test_biharmonic_kernel_near_tmin_next_to_a_needle); :data:`DESCENT_STEPS` bounds its cost
+    where the support is large (one vertex joins per step).
+    """
+    start = time.perf_counter()
+    f, info = kkt.descent(problem, max_iter=DESCENT_STEPS)
+    info = info | {"seconds": time.perf_counter() - start}
+    cert = certify_problem(problem, f) if f is not None else None
+    if cert is not None and cert.passed:
+        return f, cert, info
+    attempts.append({"solver": "descent", "tight": False,
+                     "status": "no fixed point" if cert is None else "not certified",
+                     "seconds": info["seconds"],
+                     "worst_residual": np.inf if cert is None else cert.worst, "warnings": []} | info)
+    return None
 
 
 def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:

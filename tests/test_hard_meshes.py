@@ -14,7 +14,10 @@ import pandas as pd
 import pytest
 
 import msk
-from msk import qp
+from msk import kkt, qp
+from msk.certificate import SUPPORT_TOL, certify_problem
+from msk.kernel import tmin
+from msk.matching import MIN_BUDGET_FACTOR
 from msk.repro import hard_meshes as hm
 
 SCALES = (1 / 64, 1 / 4)
@@ -144,3 +147,96 @@ def test_solvers_not_usable_here_are_named():
 
     assert (hm.solver_available("cvxpy:CLARABEL") is None) == ("CLARABEL" in cp.installed_solvers())
     assert set(qp.SOLVERS) >= {"cvxpy:MOSEK"}
+
+
+# ---- near t_min next to a needle ---------------------------------------------------------------
+
+def _mirror(mesh):
+    """(n,) the vertex of each vertex's mirror image under z -> -z (the icospheres and the needle
+    builder, which moves vertex 0 within the plane z = 0, keep that symmetry exactly)."""
+    from scipy.spatial import cKDTree
+
+    distance, image = cKDTree(mesh.V).query(mesh.V * [1.0, 1.0, -1.0])
+    assert distance.max() < 1e-12
+    return image
+
+
+def _dense_minimiser(problem, f):
+    """A second formulation, dense (numpy's QR and least squares, not msk.kkt's sparse saddle-point
+    LU): the minimiser of |W^-1/2 L g|^2 over g with the support and signs of ``f``, g_y = 1 and the
+    mass of each side fixed to what a used-up budget gives it (B_t: t/2 - w_y on the positive side
+    but y, -t/2 on the negative; P_t: t - w_y), as g = g0 + N z with g0 the least-norm values of
+    those masses and N an orthonormal basis of the values of zero mass on each side; with the
+    multipliers ``alpha`` (the positive side's gradient is -alpha) and ``beta`` (the negative
+    side's is beta) read off the minimiser's gradient."""
+    from msk.certificate import gradient
+
+    L, w, y = problem.L.toarray(), problem.w, problem.y
+    B = np.flatnonzero(np.abs(f) > SUPPORT_TOL)
+    B = B[B != y]
+    s = np.sign(f[B])
+    sides = [(s > 0, problem.t / 2 - w[y]), (s < 0, -problem.t / 2)] if problem.zero_mean else \
+        [(s > 0, problem.t - w[y])]
+    g0, bases = np.zeros(len(B)), []
+    for side, mass in sides:
+        ws = w[B][side]
+        g0[side] = mass * ws / (ws @ ws)
+        complement = np.linalg.qr(ws[:, None], mode="complete")[0][:, 1:]
+        basis = np.zeros((len(B), complement.shape[1]))
+        basis[np.flatnonzero(side)] = complement
+        bases.append(basis)
+    N = np.hstack(bases)
+    M = L[:, B] / np.sqrt(w)[:, None]
+    d = -L[:, y] / np.sqrt(w)
+    x = g0 + N @ np.linalg.lstsq(M @ N, d - M @ g0, rcond=None)[0]
+    reference = np.zeros(problem.n)
+    reference[B], reference[y] = x, 1.0
+    g = gradient(problem.L, w, reference)
+    alpha = -g[B][s > 0].mean()
+    beta = g[B][s < 0].mean() if (s < 0).any() else np.inf
+    return reference, alpha, beta, g
+
+
+@pytest.mark.parametrize("name", ["sphere3-needle-1e-9", "sphere2-needle-1e-9"])
+@pytest.mark.parametrize("kind", [B, P])
+def test_kernel_near_tmin_next_to_a_needle(name, kind):
+    """At the smallest budgets correspondence asks for (1.05 t_min, msk.matching) the budget keeps
+    the needle's edge stretched: f' L W^-1 L f is 4e20 and 1e-10 of it decides where the negative
+    mass goes. B_t raised SolverError there before msk.kkt (Clarabel: InsufficientProgress, worst
+    residual 12.6; the polish's LDL' of Q = L W^-1 L: no fixed point); P_t was already certified.
+
+    The kernel must be the minimiser to 1e-9 of a dense second formulation on its support, whose
+    multipliers must meet the dual condition everywhere off it, and be as mirror symmetric as the
+    mesh: on sphere3 the negative mass is split between two mirror vertices, 402 and 403 (-0.2707
+    each), which 1e-10 of the objective tells from putting it all on one of them; that answer,
+    0.27 off, passes the whole-mesh certificate as well (worst residual 5e-8), which measures
+    residuals against the 1e23 of the gradient next to the needle."""
+    mesh = hm.build(name)
+    t = MIN_BUDGET_FACTOR * tmin(mesh, 0, kind)
+    k = msk.kernel(mesh, 0, kind, t=t)
+    assert k.certificate.passed
+    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=0, t=t,
+                         zero_mean=kind == B, formulation=k.formulation)
+    reference, alpha, beta, g = _dense_minimiser(problem, k.values)
+    assert np.abs(k.values - reference).max() < 1e-9
+    off = np.abs(k.values) <= SUPPORT_TOL
+    assert (g[off] >= -alpha).all()
+    if kind == B:
+        assert (g[off] <= beta).all()
+    assert np.abs(k.values[_mirror(mesh)] - k.values).max() < 1e-9
+    # the budget is used up and f_u, the needle's other end, takes the whole positive part
+    assert mesh.vertex_areas @ np.abs(k.values) == pytest.approx(t, rel=1e-9)
+    u = int(np.argmax(-mesh.laplacian[0].toarray().ravel()))
+    assert (k.values > SUPPORT_TOL).sum() == 2 and k.values[u] > 0
+
+
+@pytest.mark.parametrize("kind,scale", [(B, 1 / 16), (P, 1 / 16), (B, 1 / 4)])
+def test_descent_agrees_with_a_second_solver_on_a_clean_mesh(kind, scale):
+    """msk.kkt.descent in general, not only next to needles: on the icosphere (162 vertices)."""
+    mesh = msk.sphere(2)
+    t = scale * msk.tmax(mesh, 0, kind)
+    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=0, t=t,
+                         zero_mean=kind == B, formulation="exact" if kind == B else "nonneg")
+    f, info = kkt.descent(problem)
+    assert f is not None and certify_problem(problem, f).passed
+    assert np.abs(f - qp.solve(problem, "cvxpy:CLARABEL", tight=True).f).max() < 1e-6
