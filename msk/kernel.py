@@ -275,13 +275,13 @@ def _descend(problem: qp.Problem, attempts: list):
     info)`` if it certifies, else None (and the try is added to ``attempts``).
 
     Next to a needle at budgets below about twice the area of its two vertices, the budget keeps
-    the needle's edge stretched: the objective is 1e18 times the part that decides the kernel away
-    from the needle, which no interior-point answer resolves (Clarabel stops with
-    InsufficientProgress, SCS calls the problem infeasible) and the LDL' of Q = L W^-1 L in the
-    polish loses entirely. The supports there are a few vertices, which the primal active set on
-    the unsquared system reaches in under ten steps (tests/test_hard_meshes.py,
-    test_biharmonic_kernel_near_tmin_next_to_a_needle); :data:`DESCENT_STEPS` bounds its cost
-    where the support is large (one vertex joins per step).
+    the needle's edge stretched: the objective (4e20 on the icosphere with a needle of 1e-9) is
+    dominated by that one edge, and what decides the kernel away from the needle is 1e-10 of it,
+    which no interior-point answer resolves (Clarabel stops with InsufficientProgress, SCS calls
+    the problem infeasible) and the LDL' of Q = L W^-1 L in the polish loses entirely. The supports
+    there are a few vertices, which the primal active set on the unsquared system reaches in under
+    ten steps (tests/test_hard_meshes.py, test_kernel_near_tmin_next_to_a_needle);
+    :data:`DESCENT_STEPS` bounds its cost where the support is large (one vertex joins per step).
     """
     start = time.perf_counter()
     f, info = kkt.descent(problem, max_iter=DESCENT_STEPS)

@@ -22,7 +22,7 @@ multipliers of the two sides, ``alpha = lam + mu`` (``g = -alpha`` on ``B+``) an
 (``g = beta`` on ``B-``), directly. At t = 1.05 t_min on the icosphere with a needle of 1e-9 at the
 centre, alpha = 7.6e22 and beta = 1.0e13: lam and mu are both 3.8e22 and their difference, which
 decides where the negative mass goes, is lost to rounding (1e7) when it is formed from them
-(tests/test_hard_meshes.py, test_biharmonic_kernel_near_tmin_next_to_a_needle).
+(tests/test_hard_meshes.py, test_kernel_near_tmin_next_to_a_needle).
 
 :func:`descent` is a primal active-set method on these solves: feasible iterates, an objective that
 never increases, one vertex joining the support at a time.
