@@ -36,7 +36,10 @@ from scipy.sparse.csgraph import connected_components
 from msk.checks import check_vertex
 from msk.errors import KernelError
 
-HEAT_METHODS = ("expm", "spectral")
+HEAT_METHODS = ("auto", "expm", "rational", "spectral")
+# "auto" takes expm while t ||W^-1 L||_1 <= 150 n^0.4 (2.0e3 at 642 vertices, 1.0e4 at 41K), where
+# the two cost the same on icospheres of 642 to 41K vertices (benchmarks/bench_heat.py)
+_AUTO_EXPM_COEF, _AUTO_EXPM_POWER = 150.0, 0.4
 EXACT_DISTANCE_MAX_VERTICES = 5000   # exact biharmonic distance: one solve per vertex
 DENSE_EIGEN_MAX_VERTICES = 3000      # all eigenpairs by a dense solver when eigsh cannot help
 _EIGSH_SHIFT = -1e-2                 # shift-invert point, below lambda_0 = 0 (unit-area domain)
@@ -44,6 +47,29 @@ _EIGSH_START = 32                    # first number of eigenpairs asked of eigsh
 _BLOCK = 256                         # right-hand sides per block solve
 
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+# Poles theta_j and residues alpha_j (one of each conjugate pair) of the Caratheodory-Fejer (best)
+# rational approximation of type (14, 14) to exp(z) on (-inf, 0], exp(z) ~ alpha_0 + 2 Re sum_j
+# alpha_j / (z - theta_j), from Trefethen, Weideman & Schmelzer, "Talbot quadratures and rational
+# approximations", BIT 46 (2006) 653-670 (the same 20 digits are the "CRAM-14" coefficients of
+# burnup codes; the test checks them against math.exp). alpha_0 = 1.83e-14 is dropped, so that the
+# approximant of exp(-x) decays like 1.7e-10 / x as x -> inf, as exp(-x) does (the stiff modes of a
+# sliver), for a uniform error of 4.5e-14 on [0, inf) instead of 2.7e-14
+# (tests/test_spectral.py::test_cf_coefficients_approximate_exp).
+_CF_POLES = np.array([
+    -8.8977731864688888199 + 16.630982619902085304j, -3.7032750494234480603 + 13.656371871483268171j,
+    -0.2087586382501301251 + 10.991260561901260913j, 3.9933697105785685194 + 6.0048316422350373178j,
+    5.0893450605806245066 + 3.5888240290270065102j, 5.6231425727459771248 + 1.1940690463439669766j,
+    2.2697838292311127097 + 8.4617379730402214019j])
+_CF_RESIDUES = np.array([
+    -7.1542880635890672853e-5 + 1.4361043349541300111e-4j,
+    9.4390253107361688779e-3 - 1.7184791958483017511e-2j,
+    -3.7636003878226968717e-1 + 3.3518347029450104214e-1j,
+    -2.3498232091082701191e1 - 5.8083591297142074004e0j,
+    4.6933274488831293047e1 + 4.5643649768827760791e1j,
+    -2.7875161940145646468e1 - 1.0214733999056451434e2j,
+    4.8071120988325088907e0 - 1.3209793837428723881e0j])
+_REFINEMENTS = 2                     # steps of iterative refinement of each solve of "rational"
 
 
 # ---- results ----------------------------------------------------------------------------
@@ -95,14 +121,15 @@ class HeatKernel:
     t : float
         Time on the unit-area domain.
     method : str
-        ``"expm"`` or ``"spectral"``.
+        The method used: ``"expm"``, ``"rational"`` or ``"spectral"`` (``"auto"`` takes one of the
+        first two).
     seconds : float
         Wall time from the start of the call until this kernel was ready.
     n_eigenpairs : int or None
-        Eigenpairs summed (spectral), None for expm.
+        Eigenpairs summed (spectral), None otherwise.
     truncation : float or None
         Spectral: ``exp(-t lambda)`` for the largest eigenvalue summed, a bound on every dropped
-        term's factor (0.0 when the whole spectrum is summed); None for expm.
+        term's factor (0.0 when the whole spectrum is summed); None otherwise.
     mass : float
         ``(w / A) @ values``, which is 1 up to round-off and truncation.
     """
@@ -352,7 +379,7 @@ def laplace_eigenpairs(domain, k: int) -> tuple[np.ndarray, np.ndarray]:
 
 # ---- heat kernel --------------------------------------------------------------------------
 
-def heat_kernel(domain, y: int, t: float, *, method: str = "expm",
+def heat_kernel(domain, y: int, t: float, *, method: str = "auto",
                 tol: float = 1e-6) -> HeatKernel:
     """The column ``H_t(., y)`` of the heat kernel of the unit-area domain.
 
@@ -364,15 +391,26 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "expm",
         Centre vertex, ``0 <= y < n``.
     t : float
         Time on the unit-area domain, ``t > 0``.
-    method : {"expm", "spectral"}
+    method : {"auto", "expm", "rational", "spectral"}
         ``"expm"``: ``exp(-t W^-1 L) e_y / w_y`` with the unit-area ``w``, by
-        ``scipy.sparse.linalg.expm_multiply``; its cost grows like ``t ||W^-1 L||``, so it is
-        fast for small t. ``"spectral"``: the eigen-sum over as many eigenpairs as needed for
-        ``exp(-t lambda) < tol`` at the largest eigenvalue summed (the paper's criterion); the
-        number computed grows geometrically and is cached on the domain, so it is fast for large
-        t and for further centres.
+        ``scipy.sparse.linalg.expm_multiply``; its cost grows like ``t ||W^-1 L||_1``, so it is
+        fast for small t on a well-shaped mesh and takes minutes on a mesh with slivers (where
+        ``||W^-1 L||_1`` is 1e7 to 1e13, against about 10 n on an icosphere). ``"rational"``: the
+        same exponential by the best rational approximation of exp on the negative real axis (type
+        (14, 14), uniform error 4.5e-14), ``-2 Re sum_j alpha_j (t L + theta_j W)^-1 e_y`` over 7
+        complex poles: one sparse LU per pole, each solve refined twice with ``L x`` summed edge by
+        edge (so that the huge weights of slivers do not leak heat). Its cost depends on n, not on
+        t or the stiffness. The approximation's error is at most ``4.5e-14 / sqrt(w_x w_y)`` at
+        vertex x (unit-area w), so largest at y: 3e-11 on a clean mesh of 642 vertices, where
+        ``H_t(y, y) >= 1``. ``"auto"`` (:func:`auto_heat_method`, the default): ``"expm"`` where it
+        is the faster, ``t ||W^-1 L||_1 <= 150 n^0.4`` (2e3 at 642 vertices, 1e4 at 41K), else
+        ``"rational"``.
+        ``"spectral"``: the eigen-sum over as many eigenpairs as needed for ``exp(-t lambda) < tol``
+        at the largest eigenvalue summed (the paper's criterion); the number computed grows
+        geometrically and is cached on the domain, so it is fast for large t and for further
+        centres, but approximate.
     tol : float
-        Truncation tolerance of ``"spectral"``, ``0 < tol < 1``; not used by ``"expm"``.
+        Truncation tolerance of ``"spectral"``, ``0 < tol < 1``; not used by the others.
 
     Returns
     -------
@@ -388,18 +426,20 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "expm",
     >>> import msk
     >>> mesh = msk.patch(11)                        # of unit area already
     >>> h = msk.heat_kernel(mesh, 60, 0.01)
-    >>> h.values.shape, round(float(mesh.vertex_areas @ h.values), 6)   # heat is conserved
-    ((121,), 1.0)
+    >>> h.values.shape, h.method, round(float(mesh.vertex_areas @ h.values), 6)   # heat is conserved
+    ((121,), 'expm', 1.0)
     """
     return heat_kernel_family(domain, y, [t], method=method, tol=tol)[0]
 
 
-def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
+def heat_kernel_family(domain, y: int, ts, *, method: str = "auto",
                        tol: float = 1e-6) -> tuple[HeatKernel, ...]:
     """Columns ``H_t(., y)`` for many times, sharing the work (see :func:`heat_kernel`).
 
     ``"expm"`` steps from one time to the next, ``H_{t'} = exp(-(t' - t) W^-1 L) H_t``, so the cost
-    is that of the largest t alone; ``"spectral"`` computes the eigenpairs once, for the smallest t.
+    is that of the largest t alone; ``"rational"`` factorises anew for each t; ``"auto"`` chooses
+    per t (expm stepping through the times it takes); ``"spectral"`` computes the eigenpairs once,
+    for the smallest t.
 
     Parameters
     ----------
@@ -423,30 +463,82 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "expm",
     if not 0 < tol < 1:
         raise KernelError(f"tol={tol!r} is out of range: the valid range is 0 < tol < 1")
     W = w / w.sum()
+    used = [auto_heat_method(domain, t) if method == "auto" else method for t in ts]
     kernels: dict[int, HeatKernel] = {}
-    if method == "expm":
+
+    def done(i, h, m=None, truncation=None):
+        kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=used[i],
+                                seconds=time.perf_counter() - start, n_eigenpairs=m,
+                                truncation=truncation, mass=float(W @ h))
+
+    order = np.argsort(ts)
+    if "expm" in used:
         A = (sp.diags(1.0 / W) @ L).tocsr()
         h, t_prev = np.zeros(n), 0.0
         h[y] = 1.0 / W[y]
-        for i in np.argsort(ts):
+        for i in (i for i in order if used[i] == "expm"):
             with _seeded_global_random():
                 h = sla.expm_multiply(-(ts[i] - t_prev) * A, h)
             t_prev = ts[i]
-            kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=method,
-                                    seconds=time.perf_counter() - start, n_eigenpairs=None,
-                                    truncation=None, mass=float(W @ h))
-    else:
-        for i in np.argsort(ts):
-            cut = -math.log(tol) / ts[i]
-            # the eigenpairs a single call at this t would use (the same bytes as it)
-            lam, phi = _eigenpairs_for(domain, n, cut)
-            m = min(len(lam), int(np.searchsorted(lam, cut, side="right")) + 1)
-            h = phi[:, :m] @ (np.exp(-ts[i] * lam[:m]) * phi[y, :m])
-            truncation = 0.0 if m == n else float(np.exp(-ts[i] * lam[m - 1]))
-            kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=method,
-                                    seconds=time.perf_counter() - start, n_eigenpairs=m,
-                                    truncation=truncation, mass=float(W @ h))
+            done(i, h)
+    for i in (i for i in order if used[i] == "rational"):
+        done(i, _rational_heat(L, W, y, ts[i]))
+    for i in (i for i in order if used[i] == "spectral"):
+        cut = -math.log(tol) / ts[i]
+        # the eigenpairs a single call at this t would use (the same bytes as it)
+        lam, phi = _eigenpairs_for(domain, n, cut)
+        m = min(len(lam), int(np.searchsorted(lam, cut, side="right")) + 1)
+        h = phi[:, :m] @ (np.exp(-ts[i] * lam[:m]) * phi[y, :m])
+        done(i, h, m, 0.0 if m == n else float(np.exp(-ts[i] * lam[m - 1])))
     return tuple(kernels[i] for i in range(len(ts)))
+
+
+def auto_heat_method(domain, t: float) -> str:
+    """The method ``method="auto"`` takes at time ``t``: ``"expm"`` if
+    ``t ||W^-1 L||_1 <= 150 n^0.4`` (unit-area W; n vertices), else ``"rational"``."""
+    L, w = _operators(domain)
+    norm = float((abs(L) @ (w.sum() / w)).max())        # ||W^-1 L||_1, L being symmetric
+    return "expm" if t * norm <= _AUTO_EXPM_COEF * len(w) ** _AUTO_EXPM_POWER else "rational"
+
+
+def _rational_heat(L: sp.csc_matrix, W: np.ndarray, y: int, t: float) -> np.ndarray:
+    """(n,) ``exp(-t W^-1 L) e_y / W_y`` by the CF approximant: ``-2 Re sum_j alpha_j x_j`` with
+    ``(t L + theta_j W) x_j = e_y`` (``t W^-1 L + theta I = W^-1 (t L + theta W)``, and
+    ``W e_y / W_y = e_y``).
+
+    Each solve is refined with residuals whose ``L x`` is :func:`_edge_laplacian`'s: by LU alone,
+    the weights ~1e9 of a sliver's edge cost ``eps t 1e9`` of heat (2e-5 at t = 10 on the
+    icosphere with a needle of 1e-9, against 4e-14 refined).
+    """
+    from threadpoolctl import threadpool_limits
+
+    lap = _edge_laplacian(L)
+    Wd = sp.diags(W)
+    b = np.zeros(len(W), dtype=np.complex128)
+    b[y] = 1.0
+    h = np.zeros(len(W))
+    # SuperLU's BLAS calls are small: with two OpenBLAS threads on a busy 2-core machine its
+    # factorisations took 3 to 70 times as long as with one (icospheres of 2.5K and 10K vertices)
+    with threadpool_limits(1, user_api="blas"):
+        for alpha, theta in zip(_CF_RESIDUES, _CF_POLES):
+            lu = sla.splu((t * L + theta * Wd).tocsc())
+            x = lu.solve(b)
+            for _ in range(_REFINEMENTS):
+                x += lu.solve(b - t * lap(x) - theta * (W * x))
+            h -= 2 * (alpha * x).real
+    return h
+
+
+def _edge_laplacian(L: sp.csc_matrix):
+    """``x -> L x`` summed as ``(L x)_i = sum_{j != i} L_ij (x_j - x_i)`` (rows of L sum to zero):
+    the differences are formed first, so a huge weight between two vertices of nearly equal
+    values adds a small flux, not the rounding of two huge products."""
+    C = L.tocoo()
+    off = C.row != C.col
+    rows, cols = C.row[off], C.col[off]
+    scatter = sp.csr_matrix((C.data[off], (rows, np.arange(len(rows)))),
+                            shape=(L.shape[0], len(rows)))
+    return lambda x: scatter @ (x[cols] - x[rows])
 
 
 def _eigenpairs_for(domain, n: int, lam_needed: float) -> tuple[np.ndarray, np.ndarray]:

@@ -8,8 +8,13 @@ import pytest
 import scipy.linalg
 
 import msk
+import msk.spectral
 from msk import KernelError
+from msk.repro.hard_meshes import build
 from msk.spectral import (
+    _CF_POLES,
+    _CF_RESIDUES,
+    auto_heat_method,
     biharmonic_distance,
     biharmonic_solver,
     global_biharmonic_kernel,
@@ -168,7 +173,7 @@ def test_heat_matches_dense_eigen_sum(domain):
     assert relerr(heat_kernel(domain, y, t).values, expected) < 1e-10
 
 
-@pytest.mark.parametrize("method", ["expm", "spectral"])
+@pytest.mark.parametrize("method", ["auto", "expm", "rational", "spectral"])
 def test_heat_integrates_to_one(domain, method):
     w = domain.vertex_areas / domain.vertex_areas.sum()
     k = heat_kernel(domain, 2, 0.05, method=method)
@@ -192,6 +197,152 @@ def test_heat_semigroup():
     assert relerr(composed, heat_kernel(m, y, s + t).values) < 1e-9
 
 
+# ---- heat kernel by the rational approximation -------------------------------------------
+
+def cf_approximant(x):
+    """The rational approximation of exp(-x) that method="rational" applies, at scalars x >= 0."""
+    return -2 * (_CF_RESIDUES / (x + _CF_POLES)).real.sum()
+
+
+def test_cf_coefficients_approximate_exp():
+    """The poles and residues copied into msk.spectral: uniform error 4.5e-14 on [0, 1e6] (the best
+    approximation's 1.8e-14, its dropped constant 1.8e-14, rounding); changing the 12th digit of
+    one residue fails this. Beyond x = 1e4 it decays like 1.7e-10 / x, as exp(-x) does."""
+    xs = np.concatenate([np.linspace(0, 50, 20001), np.geomspace(50, 1e6, 2001)])
+    err = max(abs(cf_approximant(x) - math.exp(-x)) for x in xs)
+    assert 3e-14 < err < 5e-14
+    assert abs(cf_approximant(0.0) - 1) < 5e-14
+    for x in (1e6, 1e9, 1e12):
+        assert cf_approximant(x) * x == pytest.approx(-1.666e-10, rel=1e-2)
+
+
+@pytest.mark.parametrize("t", [1e-3, 1e-2, 0.1, 1.0])
+def test_rational_matches_expm(domain, t):
+    """At most 4.5e-14 / sqrt(w_x w_y) apart in exact arithmetic (unit-area w), largest at y: 3e-11
+    on 642 vertices."""
+    for y in (0, 9):
+        a = heat_kernel(domain, y, t, method="expm").values
+        b = heat_kernel(domain, y, t, method="rational")
+        assert np.abs(b.values - a).max() < 1e-10 * a.max()
+        assert b.method == "rational" and b.n_eigenpairs is None and b.truncation is None
+
+
+@pytest.mark.parametrize("mesh", [lambda: msk.sphere(3), lambda: msk.patch(11)])
+def test_rational_matches_expm_on_clean_meshes(mesh):
+    """Measured: up to 2.6e-11 of the largest value (1.1e-12 in the 2-norm) on msk.sphere(3) at
+    t = 1, 2.3e-12 on msk.patch(11)."""
+    m = mesh()
+    for t in (1e-3, 0.05, 1.0):
+        a = heat_kernel(m, 5, t, method="expm").values
+        b = heat_kernel(m, 5, t, method="rational").values
+        assert np.abs(b - a).max() < 1e-10 * a.max()
+        assert relerr(b, a) < 1e-11
+
+
+@pytest.fixture(scope="module")
+def needle():
+    """The icosphere of 162 vertices with vertex 0 within 1e-9 of a neighbour: edge weights of
+    1.4e9, ||W^-1 L||_1 = 7.9e11: expm_multiply would need some 4e10 sparse products at t = 0.01."""
+    return build("sphere2-needle-1e-9")
+
+
+@pytest.mark.parametrize("t", [0.01, 0.1])
+def test_rational_on_needle_matches_dense_eigen_sum(needle, t):
+    """The dense generalized eigendecomposition is the independent reference, but it is itself
+    good to only about t * 1e-4: LAPACK's backward error eps ||W^-1/2 L W^-1/2|| (7.9e11) moves
+    every eigenvalue by ~1e-4 (lambda_0 comes out 1.3e-6, not 0). Measured: 1e-6 (t = 0.01) and
+    2.5e-6 (t = 0.1) of the largest value, where the rational method is within 1e-12 of its long
+    double evaluation (test_rational_on_needle_matches_long_double): the difference is the
+    reference's."""
+    lam, phi = dense_spectrum(needle, unit_area=True)
+    for y in (0, 5):
+        expected = phi @ (np.exp(-t * lam) * phi[y])
+        h = heat_kernel(needle, y, t, method="rational").values
+        assert np.abs(h - expected).max() < 1e-5 * expected.max()
+
+
+def long_double_rational(domain, y, t):
+    """method="rational" in long double by dense Gaussian elimination (partial pivoting), each
+    solve refined twice with residuals summed edge by edge, all in long double."""
+    L = domain.laplacian.toarray().astype(np.longdouble)
+    w = np.asarray(domain.vertex_areas, dtype=np.longdouble)
+    w = w / w.sum()
+    off = L - np.diag(np.diag(L))
+    b = np.zeros(len(w), dtype=np.clongdouble)
+    b[y] = 1
+
+    def solve(M, r):
+        M, r = M.copy(), r.copy()
+        for k in range(len(r)):
+            p = k + int(np.argmax(np.abs(M[k:, k])))
+            M[[k, p]], r[[k, p]] = M[[p, k]], r[[p, k]]
+            f = M[k + 1:, k] / M[k, k]
+            M[k + 1:, k:] -= f[:, None] * M[k, k:]
+            r[k + 1:] -= f * r[k]
+        x = np.zeros_like(r)
+        for k in range(len(r) - 1, -1, -1):
+            x[k] = (r[k] - M[k, k + 1:] @ x[k + 1:]) / M[k, k]
+        return x
+
+    h = np.zeros(len(w), dtype=np.longdouble)
+    for alpha, theta in zip(_CF_RESIDUES, _CF_POLES):
+        theta, tl = np.clongdouble(theta), np.longdouble(t)
+        M = tl * L + theta * np.diag(w)
+        x = solve(M, b)
+        for _ in range(2):
+            x += solve(M, b - tl * (off * (x[None, :] - x[:, None])).sum(axis=1) - theta * w * x)
+        h -= 2 * (np.clongdouble(alpha) * x).real
+    return h
+
+
+@pytest.mark.skipif(np.finfo(np.longdouble).eps > 1e-18, reason="long double is double here")
+def test_rational_on_needle_matches_long_double(needle):
+    """The rounding of the double-precision solves (SuperLU, refined) against the same sums in
+    long double: measured 1.8e-14 of the largest value, where LU without refinement is 2e-5 off at
+    t = 10 (test_rational_needs_refinement_on_needle)."""
+    for y, t in ((0, 0.01), (5, 10.0)):
+        expected = long_double_rational(needle, y, t).astype(np.float64)
+        h = heat_kernel(needle, y, t, method="rational").values
+        assert np.abs(h - expected).max() < 1e-12 * expected.max()
+
+
+def test_rational_on_needle_conserves_heat_and_is_symmetric(needle):
+    """Mass 1 to 1e-13 (the approximation's r(0) = 1 - 3.6e-14), where the dense eigen-sum is off
+    by 1.4e-5 at t = 10, and H_t(x, y) = H_t(y, x)."""
+    w = needle.vertex_areas / needle.area
+    for t in (0.01, 10.0):
+        ks = {y: heat_kernel(needle, y, t, method="rational") for y in (0, 1, 5)}
+        for k in ks.values():
+            assert abs(w @ k.values - 1) < 1e-13 and abs(k.mass - 1) < 1e-13
+        for x, y in ((0, 1), (0, 5), (1, 5)):
+            assert ks[y].values[x] == pytest.approx(ks[x].values[y], rel=1e-10)
+
+
+def test_rational_needs_refinement_on_needle(needle, monkeypatch):
+    """Without the refinement the LU alone loses eps t 1.4e9 of heat at the needle: more than
+    1e-7 at t = 10 (measured 2e-5), against 1e-13 refined (test above)."""
+    monkeypatch.setattr(msk.spectral, "_REFINEMENTS", 0)
+    w = needle.vertex_areas / needle.area
+    assert abs(w @ heat_kernel(needle, 5, 10.0, method="rational").values - 1) > 1e-7
+
+
+def test_auto_takes_expm_where_fast_and_rational_on_slivers(needle):
+    """auto is expm below t ||W^-1 L||_1 = 150 n^0.4 (2.0e3 on msk.sphere(3), whose norm is 6.5e3),
+    rational above, and its values are the bytes of the method it took."""
+    m = msk.sphere(3)
+    ts = [0.01, 0.25, 0.35, 1.0]                          # the switch is at t = 0.31
+    assert [auto_heat_method(m, t) for t in ts] == ["expm", "expm", "rational", "rational"]
+    assert auto_heat_method(needle, 1e-6) == "rational"
+    family = heat_kernel_family(m, 3, ts)                 # the default is auto
+    for k in family:
+        alone = heat_kernel(m, 3, k.t, method=k.method)
+        assert k.method == auto_heat_method(m, k.t)
+        assert np.abs(k.values - alone.values).max() <= 1e-12 * alone.values.max()
+    for t, method in ((0.25, "expm"), (0.35, "rational")):
+        assert heat_kernel(m, 3, t).values.tobytes() == \
+            heat_kernel(m, 3, t, method=method).values.tobytes()
+
+
 def neumann_heat(x, y, tau):
     """Heat kernel of d^2/dx^2 on [-1, 1] with Neumann ends, by image sums."""
     m = np.arange(-3, 4)[:, None]
@@ -200,7 +351,7 @@ def neumann_heat(x, y, tau):
     return (gauss(x - y - 4 * m) + gauss(x + y + 2 - 4 * m)).sum(axis=0)
 
 
-@pytest.mark.parametrize("method", ["expm", "spectral"])
+@pytest.mark.parametrize("method", ["expm", "rational", "spectral"])
 @pytest.mark.parametrize("y", [300, 0])
 def test_heat_on_interval_matches_neumann_images(method, y):
     """A path on [-1, 1] (length 2): w -> w/2 with L unchanged is the operator 2 W^-1 L, so the
@@ -213,7 +364,7 @@ def test_heat_on_interval_matches_neumann_images(method, y):
         assert np.abs(h - exact).max() < 5e-4 * exact.max()
 
 
-@pytest.mark.parametrize("method", ["expm", "spectral"])
+@pytest.mark.parametrize("method", ["auto", "expm", "rational", "spectral"])
 def test_heat_family_matches_single_calls(method):
     m = msk.sphere(3)
     ts = np.geomspace(1e-3, 1, 20)[::-1]                  # any order
@@ -257,7 +408,8 @@ def test_bad_t(t):
 
 def test_bad_method_tol_and_k_eig():
     m = msk.sphere(1)
-    with pytest.raises(KernelError, match="expm"):
+    with pytest.raises(KernelError, match=r"'chebyshev' is unknown.*'auto', 'expm', 'rational', "
+                                          r"'spectral'"):
         heat_kernel(m, 0, 0.1, method="chebyshev")
     with pytest.raises(KernelError, match="0 < tol < 1"):
         heat_kernel(m, 0, 0.1, method="spectral", tol=0.0)
