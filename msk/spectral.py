@@ -48,27 +48,35 @@ _BLOCK = 256                         # right-hand sides per block solve
 
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
-# Poles theta_j and residues alpha_j (one of each conjugate pair) of the Caratheodory-Fejer (best)
-# rational approximation of type (14, 14) to exp(z) on (-inf, 0], exp(z) ~ alpha_0 + 2 Re sum_j
-# alpha_j / (z - theta_j), from Trefethen, Weideman & Schmelzer, "Talbot quadratures and rational
-# approximations", BIT 46 (2006) 653-670 (the same 20 digits are the "CRAM-14" coefficients of
-# burnup codes; the test checks them against math.exp). alpha_0 = 1.83e-14 is dropped, so that the
-# approximant of exp(-x) decays like 1.7e-10 / x as x -> inf, as exp(-x) does (the stiff modes of a
-# sliver), for a uniform error of 4.5e-14 on [0, inf) instead of 2.7e-14
-# (tests/test_spectral.py::test_cf_coefficients_approximate_exp).
+# Poles theta_j and residues alpha_j (one of each conjugate pair) of the best (Chebyshev) rational
+# approximation of type (16, 16) to exp(z) on (-inf, 0], exp(z) ~ alpha_0 + 2 Re sum_j
+# alpha_j / (z - theta_j) (Trefethen, Weideman & Schmelzer, "Talbot quadratures and rational
+# approximations", BIT 46 (2006) 653-670, section 4; its near-best Caratheodory-Fejer form), to 20
+# digits from M. Pusa, "Correction to partial fraction decomposition coefficients for Chebyshev
+# rational approximation on the negative real axis" (2012). alpha_0 = 2.1e-16 is dropped, so that
+# the approximant of exp(-x) decays like 2.8e-12 / x as x -> inf, as exp(-x) does (the stiff modes of
+# a sliver). Its error in double precision is 2.6e-14 at most and 4e-15 beyond x = 30, where most
+# of a mesh's modes are (tests/test_spectral.py::test_cf_coefficients_approximate_exp): the error
+# of H_t(y, y) is the sum of the errors at t lambda_i weighted by phi_i(y)^2, which add up to 1 / w_y.
+# Type (14, 14) has one pole less but 3e-14 beyond x = 30.
 _CF_POLES = np.array([
-    -8.8977731864688888199 + 16.630982619902085304j, -3.7032750494234480603 + 13.656371871483268171j,
-    -0.2087586382501301251 + 10.991260561901260913j, 3.9933697105785685194 + 6.0048316422350373178j,
-    5.0893450605806245066 + 3.5888240290270065102j, 5.6231425727459771248 + 1.1940690463439669766j,
-    2.2697838292311127097 + 8.4617379730402214019j])
+    -1.0843917078696988026e1 + 1.9277446167181652284e1j,
+    -5.2649713434426468895e0 + 1.6220221473167927305e1j,
+    5.9481522689511774808e0 + 3.5874573620183222829e0j,
+    3.5091036084149180974e0 + 8.4361989858843750826e0j,
+    6.4161776990994341923e0 + 1.1941223933701386874e0j,
+    1.4193758971856659786e0 + 1.0925363484496722585e1j,
+    4.9931747377179963991e0 + 5.9968817136039422260e0j,
+    -1.4139284624888862114e0 + 1.3497725698892745389e1j])
 _CF_RESIDUES = np.array([
-    -7.1542880635890672853e-5 + 1.4361043349541300111e-4j,
-    9.4390253107361688779e-3 - 1.7184791958483017511e-2j,
-    -3.7636003878226968717e-1 + 3.3518347029450104214e-1j,
-    -2.3498232091082701191e1 - 5.8083591297142074004e0j,
-    4.6933274488831293047e1 + 4.5643649768827760791e1j,
-    -2.7875161940145646468e1 - 1.0214733999056451434e2j,
-    4.8071120988325088907e0 - 1.3209793837428723881e0j])
+    -5.0901521865224915650e-7 - 2.4220017652852287970e-5j,
+    2.1151742182466030907e-4 + 4.3892969647380673918e-3j,
+    1.1339775178483930527e2 + 1.0194721704215856450e2j,
+    1.5059585270023467528e1 - 5.7514052776421819979e0j,
+    -6.4500878025539646595e1 - 2.2459440762652096056e2j,
+    -1.4793007113557999718e0 + 1.7686588323782937906e0j,
+    -6.2518392463207918892e1 - 1.1190391094283228480e1j,
+    4.1023136835410021273e-2 - 1.5743466173455468191e-1j])
 _REFINEMENTS = 2                     # steps of iterative refinement of each solve of "rational"
 
 
@@ -397,11 +405,11 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "auto",
         fast for small t on a well-shaped mesh and takes minutes on a mesh with slivers (where
         ``||W^-1 L||_1`` is 1e7 to 1e13, against about 10 n on an icosphere). ``"rational"``: the
         same exponential by the best rational approximation of exp on the negative real axis (type
-        (14, 14), uniform error 4.5e-14), ``-2 Re sum_j alpha_j (t L + theta_j W)^-1 e_y`` over 7
-        complex poles: one sparse LU per pole, each solve refined twice with ``L x`` summed edge by
-        edge (so that the huge weights of slivers do not leak heat). Its cost depends on n, not on
-        t or the stiffness. The approximation's error is at most ``4.5e-14 / sqrt(w_x w_y)`` at
-        vertex x (unit-area w), so largest at y: 3e-11 on a clean mesh of 642 vertices, where
+        (16, 16), error 2.6e-14 at most, 4e-15 beyond 30), ``-2 Re sum_j alpha_j (t L + theta_j
+        W)^-1 e_y`` over 8 complex poles: one sparse LU per pole, each solve refined twice with
+        ``L x`` summed edge by edge (so that the huge weights of slivers do not leak heat). Its cost
+        depends on n, not on t or the stiffness. The approximation's error is at most
+        ``2.6e-14 / sqrt(w_x w_y)`` at vertex x (unit-area w), so largest at y, where
         ``H_t(y, y) >= 1``. ``"auto"`` (:func:`auto_heat_method`, the default): ``"expm"`` where it
         is the faster, ``t ||W^-1 L||_1 <= 150 n^0.4`` (2e3 at 642 vertices, 1e4 at 41K), else
         ``"rational"``.
@@ -502,13 +510,13 @@ def auto_heat_method(domain, t: float) -> str:
 
 
 def _rational_heat(L: sp.csc_matrix, W: np.ndarray, y: int, t: float) -> np.ndarray:
-    """(n,) ``exp(-t W^-1 L) e_y / W_y`` by the CF approximant: ``-2 Re sum_j alpha_j x_j`` with
-    ``(t L + theta_j W) x_j = e_y`` (``t W^-1 L + theta I = W^-1 (t L + theta W)``, and
-    ``W e_y / W_y = e_y``).
+    """(n,) ``exp(-t W^-1 L) e_y / W_y`` by the rational approximant (W unit-area):
+    ``-2 Re sum_j alpha_j x_j`` with ``(t L + theta_j W) x_j = e_y``, since
+    ``(t W^-1 L + theta I)^-1 = (t L + theta W)^-1 W`` and ``W e_y / W_y = e_y``.
 
     Each solve is refined with residuals whose ``L x`` is :func:`_edge_laplacian`'s: by LU alone,
-    the weights ~1e9 of a sliver's edge cost ``eps t 1e9`` of heat (2e-5 at t = 10 on the
-    icosphere with a needle of 1e-9, against 4e-14 refined).
+    the weights ~1e9 of a sliver's edge cost ``eps t 1e9`` of heat
+    (tests/test_spectral.py::test_rational_needs_refinement_on_needle).
     """
     from threadpoolctl import threadpool_limits
 

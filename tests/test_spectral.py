@@ -205,38 +205,38 @@ def cf_approximant(x):
 
 
 def test_cf_coefficients_approximate_exp():
-    """The poles and residues copied into msk.spectral: uniform error 4.5e-14 on [0, 1e6] (the best
-    approximation's 1.8e-14, its dropped constant 1.8e-14, rounding); changing the 12th digit of
-    one residue fails this. Beyond x = 1e4 it decays like 1.7e-10 / x, as exp(-x) does."""
-    xs = np.concatenate([np.linspace(0, 50, 20001), np.geomspace(50, 1e6, 2001)])
-    err = max(abs(cf_approximant(x) - math.exp(-x)) for x in xs)
-    assert 3e-14 < err < 5e-14
-    assert abs(cf_approximant(0.0) - 1) < 5e-14
+    """The poles and residues copied into msk.spectral: error 2.6e-14 at most on [0, 1e6] (rounding:
+    the best approximation's own is 2.1e-16), 4e-15 beyond x = 30; changing the 12th digit of one
+    residue fails this. Beyond x = 1e4 it decays like 2.8e-12 / x, as exp(-x) does."""
+    xs = np.concatenate([np.linspace(0, 30, 30001), np.geomspace(30, 1e6, 2001)])
+    err = np.array([abs(cf_approximant(x) - math.exp(-x)) for x in xs])
+    assert 1e-14 < err.max() < 3e-14
+    assert err[xs >= 30].max() < 5e-15
     for x in (1e6, 1e9, 1e12):
-        assert cf_approximant(x) * x == pytest.approx(-1.666e-10, rel=1e-2)
+        assert cf_approximant(x) * x == pytest.approx(-2.84e-12, rel=2e-2)
 
 
 @pytest.mark.parametrize("t", [1e-3, 1e-2, 0.1, 1.0])
 def test_rational_matches_expm(domain, t):
-    """At most 4.5e-14 / sqrt(w_x w_y) apart in exact arithmetic (unit-area w), largest at y: 3e-11
-    on 642 vertices."""
+    """At most 2.6e-14 / sqrt(w_x w_y) apart in exact arithmetic (unit-area w), largest at y;
+    measured up to 4e-12 of the largest value (the path), 1.4e-13 on the surfaces."""
     for y in (0, 9):
         a = heat_kernel(domain, y, t, method="expm").values
         b = heat_kernel(domain, y, t, method="rational")
-        assert np.abs(b.values - a).max() < 1e-10 * a.max()
+        assert np.abs(b.values - a).max() < 1e-11 * a.max()
         assert b.method == "rational" and b.n_eigenpairs is None and b.truncation is None
 
 
 @pytest.mark.parametrize("mesh", [lambda: msk.sphere(3), lambda: msk.patch(11)])
 def test_rational_matches_expm_on_clean_meshes(mesh):
-    """Measured: up to 2.6e-11 of the largest value (1.1e-12 in the 2-norm) on msk.sphere(3) at
-    t = 1, 2.3e-12 on msk.patch(11)."""
+    """Measured: up to 3.7e-13 of the largest value (2.2e-13 in the 2-norm) on msk.sphere(3),
+    1.4e-13 on msk.patch(11)."""
     m = mesh()
     for t in (1e-3, 0.05, 1.0):
         a = heat_kernel(m, 5, t, method="expm").values
         b = heat_kernel(m, 5, t, method="rational").values
-        assert np.abs(b - a).max() < 1e-10 * a.max()
-        assert relerr(b, a) < 1e-11
+        assert np.abs(b - a).max() < 1e-11 * a.max()
+        assert relerr(b, a) < 1e-12
 
 
 @pytest.fixture(scope="module")
@@ -298,7 +298,7 @@ def long_double_rational(domain, y, t):
 @pytest.mark.skipif(np.finfo(np.longdouble).eps > 1e-18, reason="long double is double here")
 def test_rational_on_needle_matches_long_double(needle):
     """The rounding of the double-precision solves (SuperLU, refined) against the same sums in
-    long double: measured 1.8e-14 of the largest value, where LU without refinement is 2e-5 off at
+    long double: measured 1.5e-14 of the largest value, where LU without refinement is 6e-6 off at
     t = 10 (test_rational_needs_refinement_on_needle)."""
     for y, t in ((0, 0.01), (5, 10.0)):
         expected = long_double_rational(needle, y, t).astype(np.float64)
@@ -307,20 +307,20 @@ def test_rational_on_needle_matches_long_double(needle):
 
 
 def test_rational_on_needle_conserves_heat_and_is_symmetric(needle):
-    """Mass 1 to 1e-13 (the approximation's r(0) = 1 - 3.6e-14), where the dense eigen-sum is off
-    by 1.4e-5 at t = 10, and H_t(x, y) = H_t(y, x)."""
+    """Mass 1 to 1e-13 (measured 1e-14; the approximation's r(0) = 1 - 7e-15), where the dense
+    eigen-sum is off by 1.4e-5 at t = 10, and H_t(x, y) = H_t(y, x)."""
     w = needle.vertex_areas / needle.area
     for t in (0.01, 10.0):
         ks = {y: heat_kernel(needle, y, t, method="rational") for y in (0, 1, 5)}
         for k in ks.values():
             assert abs(w @ k.values - 1) < 1e-13 and abs(k.mass - 1) < 1e-13
         for x, y in ((0, 1), (0, 5), (1, 5)):
-            assert ks[y].values[x] == pytest.approx(ks[x].values[y], rel=1e-10)
+            assert ks[y].values[x] == pytest.approx(ks[x].values[y], rel=1e-12)   # 1.6e-14
 
 
 def test_rational_needs_refinement_on_needle(needle, monkeypatch):
     """Without the refinement the LU alone loses eps t 1.4e9 of heat at the needle: more than
-    1e-7 at t = 10 (measured 2e-5), against 1e-13 refined (test above)."""
+    1e-7 at t = 10 (measured 6e-6), against 1e-13 refined (test above)."""
     monkeypatch.setattr(msk.spectral, "_REFINEMENTS", 0)
     w = needle.vertex_areas / needle.area
     assert abs(w @ heat_kernel(needle, 5, 10.0, method="rational").values - 1) > 1e-7
