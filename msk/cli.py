@@ -106,7 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="auto, clarabel, clarabel-faer, osqp, cvxpy:CLARABEL, ...")
     p.add_argument("--formulation", default="nonneg", choices=["nonneg", "exact"],
                    help="P_t only: the paper's f >= 0 form or the exact |f| form")
-    p.add_argument("--method", default="expm", choices=["expm", "spectral"], help="heat only")
+    p.add_argument("--method", default="auto", choices=["auto", "expm", "rational", "spectral"],
+                   help="heat only (msk.spectral.HEAT_METHODS; auto: expm where it is the faster, "
+                        "else rational)")
     p.add_argument("-o", "--output", required=True, help="OUT.ply | OUT.npy | OUT.csv")
     _laplacian_option(p)
     p.set_defaults(run=_cmd_kernel)

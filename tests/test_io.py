@@ -197,3 +197,21 @@ def test_cli_kernel_writes_the_api_kernel_and_fails_cleanly(tmp_path):
         assert failed.stderr.count("\n") == 1 and not bad.exists()
     assert _msk("tmax", "patch", "--vertex", "840", "--kind", "prebiharmonic").stdout.strip() \
         == f"{msk.load_mesh('patch').area:.12g}"
+
+
+def test_cli_heat_methods_are_the_api_ones(tmp_path):
+    from msk.cli import build_parser
+    from msk.spectral import HEAT_METHODS
+
+    args = ["kernel", "cow", "--kind", "heat", "-y", "1", "--t", "0.1", "-o", "h.npy"]
+    assert build_parser().parse_args(args).method == "auto"
+    for method in HEAT_METHODS:
+        assert build_parser().parse_args([*args, "--method", method]).method == method
+    with pytest.raises(SystemExit):
+        build_parser().parse_args([*args, "--method", "chebyshev"])
+    out = tmp_path / "h.npy"
+    done = _msk("kernel", "cow", "--kind", "heat", "--vertex", "100", "--t", "0.01", "--method",
+                "rational", "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    expected = msk.heat_kernel(msk.load_mesh("cow"), 100, 0.01, method="rational").values
+    np.testing.assert_allclose(np.load(out), expected, rtol=1e-12, atol=0)
