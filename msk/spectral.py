@@ -410,7 +410,8 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "auto",
         ``L x`` summed edge by edge (so that the huge weights of slivers do not leak heat). Its cost
         depends on n, not on t or the stiffness. The approximation's error is at most
         ``2.6e-14 / sqrt(w_x w_y)`` at vertex x (unit-area w), so largest at y, where
-        ``H_t(y, y) >= 1``. ``"auto"`` (:func:`auto_heat_method`, the default): ``"expm"`` where it
+        ``H_t(y, y) >= 1``; measured within 8e-12 of expm's largest value on icospheres of up to
+        41K vertices (``benchmarks/bench_heat.py``). ``"auto"`` (:func:`auto_heat_method`, the default): ``"expm"`` where it
         is the faster, ``t ||W^-1 L||_1 <= 150 n^0.4`` (2e3 at 642 vertices, 1e4 at 41K), else
         ``"rational"``.
         ``"spectral"``: the eigen-sum over as many eigenpairs as needed for ``exp(-t lambda) < tol``
