@@ -125,8 +125,14 @@ def test_method_table_has_a_row_per_call_and_an_honest_status(meshes):
     assert list(table.columns) == hm.COLUMNS
     assert (table.mesh == "sphere3-tiny-area").all() and (table.y == 0).all()
     methods = table.method.value_counts().to_dict()
-    assert methods == {"kernel": 6, "tmax": 1, "global_biharmonic": 1, "heat": 2, "interpolate": 1,
+    assert methods == {"kernel": 6, "tmax": 1, "global_biharmonic": 1, "heat": 4, "interpolate": 1,
                        "correspondence": 1}
+    heat = table[table.method == "heat"].set_index("solver")
+    assert list(heat.index) == ["auto", "expm", "rational", "spectral"]
+    # ||W^-1 L||_1 t = 3.5e9 here: expm goes over the cap, auto takes rational, which conserves heat
+    assert heat.status["expm"].startswith("over cap")
+    assert heat.solver_used["auto"] == "rational" and heat.status["rational"] == "ok"
+    assert heat.note["rational"] == "mass 1"
     assert table.status.str.match(r"^(ok|SolverError: |error: |over cap|skipped: )").all()
     mosek = table[table.solver == "cvxpy:MOSEK"]
     unusable = hm.solver_available("cvxpy:MOSEK")

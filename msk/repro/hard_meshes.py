@@ -21,8 +21,9 @@ icosphere: 3.5e3; the cow: 1.2e6; the icosphere with one needle of 1e-9: 2e12).
 
 :func:`method_table` runs one mesh through every method: P_t and B_t at each scale with every
 solver ("auto" and :data:`msk.qp.SOLVERS`; whole-mesh solvers only up to a size), t_max of B_t,
-the global biharmonic kernel G, the heat kernel by expm and by the spectral sum, RBF interpolation
-with P_t and the correspondence of the mesh with a rigid copy of itself by B_t descriptors. Each
+the global biharmonic kernel G, the heat kernel by each of :data:`msk.spectral.HEAT_METHODS`, RBF
+interpolation with P_t and the correspondence of the mesh with a rigid copy of itself by B_t
+descriptors. Each
 call runs in a forked child stopped at a cap (:func:`msk.repro.timing.timed_call`), with every
 warning it raises caught and counted.
 """
@@ -46,7 +47,7 @@ from msk.kernel import kernel, tmax
 from msk.mesh import Mesh
 from msk.repro.timing import timed_call
 from msk.repro.workflow import start_log, write_table
-from msk.spectral import global_biharmonic_kernel, heat_kernel
+from msk.spectral import HEAT_METHODS, global_biharmonic_kernel, heat_kernel
 
 log = logging.getLogger(__name__)
 
@@ -265,8 +266,8 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     Returns
     -------
     DataFrame with :data:`COLUMNS`, one row per (centre, method, kind, scale, solver): method
-    "kernel" (kind P_t or B_t), "tmax" (of B_t), "global_biharmonic", "heat" (solver expm or
-    spectral, scale = t), "interpolate" (P_t at its default scale 1/anchors, the data z),
+    "kernel" (kind P_t or B_t), "tmax" (of B_t), "global_biharmonic", "heat" (solver one of
+    :data:`msk.spectral.HEAT_METHODS`, solver_used the one "auto" took, scale = t), "interpolate" (P_t at its default scale 1/anchors, the data z),
     "correspondence" (with ``variants.rigid(mesh, seed=0)``, two landmarks: y and the vertex
     farthest from it, B_t descriptors). status is "ok", "SolverError: ..." (msk's), "error:
     ..." (any other exception, named with its module if not msk's or a builtin), "over cap" or
@@ -334,11 +335,11 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
                             f"t_max {G.t_max:.6g}"}
         run({"y": y, "method": "global_biharmonic", "kind": "G", "solver": "-"}, global_g)
 
-        for method in ("expm", "spectral"):
+        for method in HEAT_METHODS:
             def heat(y=y, method=method):
                 h = heat_kernel(mesh, y, cfg["heat_t"], method=method)
                 finite = bool(np.all(np.isfinite(h.values)))
-                return {"solver_used": method,
+                return {"solver_used": h.method,
                         "note": f"mass {h.mass:.6g}" + ("" if finite else ", non-finite values")
                                 + ("" if h.n_eigenpairs is None else f", {h.n_eigenpairs} eigenpairs")}
             run({"y": y, "method": "heat", "kind": "heat", "scale": cfg["heat_t"],
