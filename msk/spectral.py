@@ -411,9 +411,9 @@ def heat_kernel(domain, y: int, t: float, *, method: str = "auto",
         depends on n, not on t or the stiffness. The approximation's error is at most
         ``2.6e-14 / sqrt(w_x w_y)`` at vertex x (unit-area w), so largest at y, where
         ``H_t(y, y) >= 1``; measured within 8e-12 of expm's largest value on icospheres of up to
-        41K vertices (``benchmarks/bench_heat.py``). ``"auto"`` (:func:`auto_heat_method`, the default): ``"expm"`` where it
-        is the faster, ``t ||W^-1 L||_1 <= 150 n^0.4`` (2e3 at 642 vertices, 1e4 at 41K), else
-        ``"rational"``.
+        41K vertices (``benchmarks/bench_heat.py``). ``"auto"`` (:func:`auto_heat_method`, the
+        default): ``"expm"`` where it is the faster, ``t ||W^-1 L||_1 <= 150 n^0.4`` (2e3 at
+        642 vertices, 1e4 at 41K), else ``"rational"``.
         ``"spectral"``: the eigen-sum over as many eigenpairs as needed for ``exp(-t lambda) < tol``
         at the largest eigenvalue summed (the paper's criterion); the number computed grows
         geometrically and is cached on the domain, so it is fast for large t and for further

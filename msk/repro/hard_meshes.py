@@ -267,7 +267,8 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     -------
     DataFrame with :data:`COLUMNS`, one row per (centre, method, kind, scale, solver): method
     "kernel" (kind P_t or B_t), "tmax" (of B_t), "global_biharmonic", "heat" (solver one of
-    :data:`msk.spectral.HEAT_METHODS`, solver_used the one "auto" took, scale = t), "interpolate" (P_t at its default scale 1/anchors, the data z),
+    :data:`msk.spectral.HEAT_METHODS`, solver_used the one "auto" took, scale = t),
+    "interpolate" (P_t at its default scale 1/anchors, the data z),
     "correspondence" (with ``variants.rigid(mesh, seed=0)``, two landmarks: y and the vertex
     farthest from it, B_t descriptors). status is "ok", "SolverError: ..." (msk's), "error:
     ..." (any other exception, named with its module if not msk's or a builtin), "over cap" or
