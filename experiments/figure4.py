@@ -1,4 +1,4 @@
-"""Rule figure4: P_t and B_t on several models at several scales (the paper's Figure 4)."""
+"""Rule figure4: P_t and B_t on one model at several scales (one image of the paper's Figure 4)."""
 
 from msk.repro.figures import figure4_main
 

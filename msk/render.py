@@ -192,7 +192,9 @@ def figure_grid(images, titles, ncols: int, path) -> Path:
     images : sequence of (h, w, 3) float arrays
         Images from :func:`render`, shown at one pixel per image pixel (cells sized to the largest).
     titles : sequence of str, or None
-        One per image (``None`` for no titles).
+        One per image (``None`` for no titles); the font grows with the cells, a sixteenth of
+        their width (smaller if the longest title would not fit), so that titles stay legible
+        when a wide grid is shown scaled down.
     ncols : int
         Images per row.
     path : str or Path
@@ -212,8 +214,10 @@ def figure_grid(images, titles, ncols: int, path) -> Path:
     nrows = math.ceil(len(images) / ncols)
     h = max(img.shape[0] for img in images)
     w = max(img.shape[1] for img in images)
-    title_px = 28 if titles is not None else 0
     dpi = 100
+    # about 0.6 em per character of DejaVu Sans
+    font_px = min(w / 16, w / (0.6 * max(map(len, titles)))) if titles else 0
+    title_px = round(1.6 * font_px)
     fig = Figure(figsize=(ncols * w / dpi, nrows * (h + title_px) / dpi), dpi=dpi)
     for i, img in enumerate(images):
         r, c = divmod(i, ncols)
@@ -221,7 +225,7 @@ def figure_grid(images, titles, ncols: int, path) -> Path:
         ax.imshow(img, interpolation="antialiased")
         ax.set_axis_off()
         if titles is not None:
-            ax.set_title(titles[i], fontsize=12)
+            ax.set_title(titles[i], fontsize=font_px * 72 / dpi)
     return _save(fig, path)
 
 

@@ -4,8 +4,6 @@
 FIG1 = config["figure1"]
 FIG4 = config["figure4"]
 FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s, FIG1["y"]) for s in FIG1["scales"]]
-FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
-                for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
 
 
 PRODUCTS += [
@@ -13,7 +11,7 @@ PRODUCTS += [
     f"{FIGURES}/gallery.png",
     f"{FIGURES}/figure1.png",
     f"{FIGURES}/figure2.png",
-    f"{FIGURES}/figure4.png",
+    *[f"{FIGURES}/figure4_{m}.png" for m in FIG4["meshes"]],
     f"{RESULTS}/limits.csv",
     f"{RESULTS}/solver_agreement.csv",
     f"{RESULTS}/support_growth.csv",
@@ -116,17 +114,22 @@ rule figure2:
 
 
 rule figure4:
-    """P_t and B_t on several models and scales."""
+    """P_t and B_t on one model at several scales (the paper's Figure 4: one image per model, so
+    that each fits a screen)."""
     input:
-        meshes=[f"{WORK}/meshes/{m}.npz" for m in FIG4["meshes"]],
-        kernels=FIG4_KERNELS,
+        mesh=f"{WORK}/meshes/{{mesh}}.npz",
+        kernels=lambda w: [kernel_file(w.mesh, kind, s) for kind in ("prebiharmonic", "biharmonic")
+                           for s in FIG4["scales"]],
     output:
-        report(f"{FIGURES}/figure4.png", caption="../report/figure4.rst", category="Kernels"),
+        report(f"{FIGURES}/figure4_{{mesh}}.png", caption="../report/figure4.rst", category="Kernels",
+               subcategory="Figure 4"),
+    wildcard_constraints:
+        mesh="|".join(FIG4["meshes"]),
     params:
         size=config["render"]["size"],
         scales=FIG4["scales"],
     log:
-        f"{LOGS}/figure4.log",
+        f"{LOGS}/figure4/{{mesh}}.log",
     conda:
         "../envs/msk.yaml"
     script:

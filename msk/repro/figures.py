@@ -9,7 +9,6 @@ outputs and parameters, calls the functions here, and writes what they return.
 from __future__ import annotations
 
 import logging
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -157,15 +156,15 @@ def figure2_main(snakemake) -> None:
 
 # --- Figure 4 ---
 def figure4_main(snakemake) -> None:
-    """Rule figure4: P_t and B_t on several models at several scales."""
+    """Rule figure4: P_t and B_t on one model at several scales."""
     start_log(snakemake)
     size = snakemake.params.size
-    meshes = {Path(p).stem: load_saved_mesh(p) for p in snakemake.input.meshes}
+    name = snakemake.wildcards.mesh
+    mesh = load_saved_mesh(snakemake.input.mesh)
     images, titles = [], []
     for path in snakemake.input.kernels:
-        name = Path(path).parent.name
         values, meta = load_kernel(path)
-        images.append(kernel_image(meshes[name], values, meta["y"], size, name))
+        images.append(kernel_image(mesh, values, meta["y"], size, name))
         titles.append(f"{name}: {LETTER[meta['kind']]}, t = {meta['scale']:.3g} t_max")
         log.info("%s %s scale %s solver %s", name, meta["kind"], meta["scale"], meta["solver"])
     figure_grid(images, titles, ncols=len(snakemake.params.scales), path=snakemake.output[0])
@@ -243,7 +242,8 @@ def figure5_main(snakemake) -> None:
                             snakemake.params.size)
         images += pair[0]
         titles += pair[1]
-    figure_grid(images, titles, ncols=2, path=snakemake.output[0])
+    # two pairs to a row: four pairs of 400-px images make 1600 x 900 px, not 800 x 1700
+    figure_grid(images, titles, ncols=4, path=snakemake.output[0])
 
 
 # --- Figure 6 (C12) ---
