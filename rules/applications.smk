@@ -22,7 +22,7 @@ rule interpolation:
         csv=f"{RESULTS}/interpolation.csv",
         md=f"{RESULTS}/interpolation.md",
         figure=report(f"{FIGURES}/figure7.png", caption="../report/figure7.rst",
-                      category="Applications"),
+                      category="Applications", subcategory="Interpolation (C13)"),
     params:
         cfg=APP["interpolation"],
         seed=APP["seed"],
@@ -91,7 +91,8 @@ rule app_correspondence:
         summary=f"{RESULTS}/correspondence_summary.csv",
         md=f"{RESULTS}/correspondence_summary.md",
         figure=report(f"{FIGURES}/correspondence_curves.png",
-                      caption="../report/correspondence_curves.rst", category="Applications"),
+                      caption="../report/correspondence_curves.rst", category="Applications",
+                      subcategory="Descriptors (C14)"),
     params:
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,
@@ -118,7 +119,7 @@ rule figure8:
         csv=f"{RESULTS}/separation.csv",
         md=f"{RESULTS}/separation.md",
         figure=report(f"{FIGURES}/figure8.png", caption="../report/figure8.rst",
-                      category="Applications"),
+                      category="Applications", subcategory="Descriptors (C14)"),
     params:
         shape=APP["separation"]["shape"],
         kinds=APP_KINDS,
@@ -141,7 +142,8 @@ rule figure9:
         landmarks=f"{APP_DIR}/landmarks.json",
         descriptors=[app_descriptors(s, k) for s, k in APP_KEYS],
     output:
-        report(f"{FIGURES}/figure9.png", caption="../report/figure9.rst", category="Applications"),
+        report(f"{FIGURES}/figure9.png", caption="../report/figure9.rst", category="Applications",
+                  subcategory="Descriptors (C14)"),
     params:
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,

@@ -85,7 +85,8 @@ rule figure1:
         mesh=f"{WORK}/meshes/{FIG1['mesh']}.npz",
         kernels=FIG1_KERNELS,
     output:
-        figure=report(f"{FIGURES}/figure1.png", caption="../report/figure1.rst", category="Kernels"),
+        figure=report(f"{FIGURES}/figure1.png", caption="../report/figure1.rst", category="Kernels",
+                      subcategory="Support (C1, C4)"),
         csv=f"{RESULTS}/figure1_supports.csv",
     params:
         size=config["render"]["size"],
@@ -100,7 +101,8 @@ rule figure1:
 rule figure2:
     """P_t and B_t in 1D at t and 2t; the stretching claim C10."""
     output:
-        figure=report(f"{FIGURES}/figure2.png", caption="../report/figure2.rst", category="Kernels"),
+        figure=report(f"{FIGURES}/figure2.png", caption="../report/figure2.rst", category="Kernels",
+                      subcategory="1D stretching (C10)"),
         csv=f"{RESULTS}/figure2_1d.csv",
         md=f"{RESULTS}/figure2_1d.md",
     params:
@@ -122,7 +124,7 @@ rule figure4:
                            for s in FIG4["scales"]],
     output:
         report(f"{FIGURES}/figure4_{{mesh}}.png", caption="../report/figure4.rst", category="Kernels",
-               subcategory="Figure 4"),
+               subcategory="Figure 4 (C1, C2)"),
     wildcard_constraints:
         mesh="|".join(FIG4["meshes"]),
     params:

@@ -61,7 +61,7 @@ rule robustness_table:
         csv=f"{RESULTS}/robustness_{{experiment}}.csv",
         md=f"{RESULTS}/robustness_{{experiment}}.md",
         plot=report(f"{FIGURES}/robustness_{{experiment}}.png", caption="../report/robustness.rst",
-                    category="Robustness"),
+                    category="Robustness", subcategory="{experiment}"),
     log:
         f"{LOGS}/robustness_table/{{experiment}}.log",
     conda:
@@ -80,7 +80,8 @@ rule figure5:
                                 SHARDS[p["experiment"], p["variant"]]["y"]) for p in ROB["figure5"]],
         families=[f"{WORK}/robustness/{p['experiment']}/{p['variant']}.npz" for p in ROB["figure5"]],
     output:
-        report(f"{FIGURES}/figure5.png", caption="../report/figure5.rst", category="Robustness"),
+        report(f"{FIGURES}/figure5.png", caption="../report/figure5.rst", category="Robustness",
+               subcategory="Figure 5 (C5, C6, C8)"),
     params:
         panels=ROB["figure5"],
         size=config["render"]["size"],

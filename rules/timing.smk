@@ -44,7 +44,8 @@ rule table1_gather:
         md=f"{RESULTS}/table1.md",
         slopes=f"{RESULTS}/table1_slopes.csv",
         slopes_md=f"{RESULTS}/table1_slopes.md",
-        figure=report(f"{FIGURES}/table1_loglog.png", caption="../report/table1.rst", category="Timing"),
+        figure=report(f"{FIGURES}/table1_loglog.png", caption="../report/table1.rst", category="Timing",
+                        subcategory="Table 1 (C11)"),
     params:
         cap=T1["cap_seconds"],
     log:
@@ -60,7 +61,8 @@ rule figure6:
     input:
         mesh=f"{WORK}/meshes/{FIG6['mesh']}.npz",
     output:
-        figure=report(f"{FIGURES}/figure6.png", caption="../report/figure6.rst", category="Timing"),
+        figure=report(f"{FIGURES}/figure6.png", caption="../report/figure6.rst", category="Kernels",
+                      subcategory="Centring (C12)"),
         csv=f"{RESULTS}/figure6.csv",
         summary=f"{RESULTS}/figure6_summary.csv",
         md=f"{RESULTS}/figure6.md",
