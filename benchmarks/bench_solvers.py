@@ -87,15 +87,15 @@ def main() -> None:
 def _results(summary: pd.DataFrame, extra: pd.DataFrame, csv_path, md_path) -> None:
     """One tidy table: a row per (kind, scale) of medians and speed-ups (measure "speedup"), then
     the family, refinement and peak-memory rows; Markdown beside it (the memory rows apart)."""
-    from msk.repro.workflow import write_table
+    from msk.repro.workflow import pipe_table, write_table
 
     table = pd.concat([summary.assign(measure="speedup"), extra], ignore_index=True)
     table = table[["measure"] + [c for c in table.columns if c != "measure"]]
     write_table(table, csv_path)
     if md_path:
         memory = extra[extra.measure == "memory"].dropna(axis=1, how="all")
-        text = (summary.to_markdown(index=False, floatfmt=".3g") + "\n\nPeak memory of one kernel:\n\n"
-                + memory.to_markdown(index=False, floatfmt=".4g") + "\n")
+        text = (pipe_table(summary, ".3g") + "\n\nPeak memory of one kernel:\n\n"
+                + pipe_table(memory, ".4g") + "\n")
         with atomic_path(md_path) as tmp:
             Path(tmp).write_text(text)
 

@@ -46,7 +46,7 @@ from msk.io import atomic_path
 from msk.kernel import kernel, tmax
 from msk.mesh import Mesh
 from msk.repro.timing import timed_call
-from msk.repro.workflow import start_log, write_table
+from msk.repro.workflow import pipe_table, start_log, write_table
 from msk.spectral import HEAT_METHODS, global_biharmonic_kernel, heat_kernel
 
 log = logging.getLogger(__name__)
@@ -402,5 +402,5 @@ def hard_meshes_main(snakemake) -> None:
     table = corpus_table(cfg["meshes"], cfg)
     write_table(table, snakemake.output.csv)
     with atomic_path(snakemake.output.md) as tmp:
-        Path(tmp).write_text(markdown_table(table).to_markdown(index=False, floatfmt=".3g") + "\n")
+        Path(tmp).write_text(pipe_table(markdown_table(table), ".3g") + "\n")
     log.info("%d calls on %d meshes", len(table), table.mesh.nunique())

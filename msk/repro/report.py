@@ -17,7 +17,7 @@ import pandas as pd
 from msk.certificate import TOLERANCE
 from msk.io import atomic_path
 from msk.repro import table1
-from msk.repro.workflow import VERDICTS, start_log, verdict_regressions, write_table
+from msk.repro.workflow import VERDICTS, pipe_table, start_log, verdict_regressions, write_table
 
 REPRODUCED, DIFFERENT, NOT, NOT_MEASURED = VERDICTS
 
@@ -407,7 +407,7 @@ def report_markdown(claims: pd.DataFrame, results, figures) -> str:
                 "Each claim of Rustamov, *Multiscale Biharmonic Kernels* (SGP 2011), beside what this "
                 "run measured. Verdicts are computed from the tables by `msk/repro/report.py`; "
                 "provenance (commit, config, machine) is in `provenance.json`.", "",
-                "## Claims", "", claims.to_markdown(index=False), ""]
+                "## Claims", "", pipe_table(claims), ""]
     for name, title in TABLES:
         if (results / name).exists():
             sections += [f"## {title}", "", (results / name).read_text(), ""]

@@ -27,6 +27,7 @@ from msk.repro.drawing import LETTER
 from msk.repro.workflow import (
     load_kernel,
     load_saved_mesh,
+    pipe_table,
     save_figure,
     save_mesh,
     saved_laplacian,
@@ -478,6 +479,6 @@ def robustness_table_main(snakemake) -> None:
     table, markdown = gathered([pd.read_csv(path) for path in snakemake.input], experiment)
     write_table(table, snakemake.output.csv)
     with atomic_path(snakemake.output.md) as tmp:
-        Path(tmp).write_text(markdown.to_markdown(index=False, floatfmt=".3g") + "\n")
+        Path(tmp).write_text(pipe_table(markdown, ".3g") + "\n")
     save_figure(robustness_plot(table, experiment), snakemake.output.plot)
     log.info("%d rows", len(table))

@@ -42,7 +42,7 @@ import msk
 from msk.io import atomic_path
 from msk.kernel import kernel, tmax, tmin
 from msk.repro.timing import resized, timed_call
-from msk.repro.workflow import save_figure, start_log, write_table
+from msk.repro.workflow import pipe_table, save_figure, start_log, write_table
 from msk.spectral import heat_kernel
 
 log = logging.getLogger(__name__)
@@ -261,7 +261,7 @@ def markdown(cell: pd.DataFrame, cap: float) -> str:
                     row[f"{fraction(scale)} {SHORT[method]}"] = text
                 row[f"{fraction(scale)} paper"] = paper_value(key, p, j)
             rows.append(row)
-        out += [f"### {title} ({scales}), seconds", "", pd.DataFrame(rows).to_markdown(index=False), ""]
+        out += [f"### {title} ({scales}), seconds", "", pipe_table(pd.DataFrame(rows)), ""]
     return "\n".join(out)
 
 
@@ -283,7 +283,7 @@ def speedups(cell: pd.DataFrame, cap: float) -> str:
                 row[f"{family} {fraction(scale)}"] = text
         rows.append(row)
     return ("### Speed-up of `auto` over whole-mesh Clarabel (ratio of the medians)\n\n"
-            + pd.DataFrame(rows).to_markdown(index=False) + "\n")
+            + pipe_table(pd.DataFrame(rows)) + "\n")
 
 
 def fit(x, y) -> float:

@@ -13,6 +13,7 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from msk.io import atomic_path
 from msk.mesh import Mesh
@@ -67,13 +68,25 @@ def load_kernel(path) -> tuple[np.ndarray, dict]:
         return data["values"], json.loads(str(data["meta"]))
 
 
+def pipe_table(df, floatfmt: str = ".4g") -> str:
+    """``df`` as a Markdown pipe table (no index), each ``|`` in its headers and text cells
+    escaped as ``\\|`` so that a cell such as ``|V|`` stays one cell."""
+    def escape(value):
+        return value.replace("|", r"\|") if isinstance(value, str) else value
+
+    escaped = df.rename(columns=lambda c: escape(str(c)))
+    escaped = escaped.apply(lambda col: col if pd.api.types.is_numeric_dtype(col) else col.map(escape))
+    return escaped.to_markdown(index=False, floatfmt=floatfmt)
+
+
 def write_table(df, csv_path, md_path=None, *, floatfmt: str = ".4g") -> None:
-    """Write a tidy table as CSV, and as Markdown for the report; both atomically."""
+    """Write a tidy table as CSV, and as Markdown for the report (:func:`pipe_table`); both
+    atomically."""
     with atomic_path(csv_path) as tmp:
         df.to_csv(tmp, index=False)
     if md_path is not None:
         with atomic_path(md_path) as tmp:
-            Path(tmp).write_text(df.to_markdown(index=False, floatfmt=floatfmt) + "\n")
+            Path(tmp).write_text(pipe_table(df, floatfmt) + "\n")
 
 
 def save_figure(fig, path, dpi: int = 150) -> None:
