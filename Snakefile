@@ -1,5 +1,6 @@
 # The msk reproduction workflow: meshes -> kernels -> tables and figures -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml | config/paper.yaml]
+import glob
 import os
 
 from snakemake.utils import min_version, validate
@@ -42,6 +43,7 @@ rule all:
     input:
         PRODUCTS,
         f"{RESULTS}/report.md",
+        f"{RESULTS}/index.html",
         f"{RESULTS}/provenance.json",
         f"{FIGURES}/provenance.json",
         [f"{RESULTS}/verdict_check.txt"] if config.get("verdicts_baseline") else [],
@@ -63,6 +65,29 @@ rule report:
         "envs/msk.yaml"
     script:
         "experiments/report.py"
+
+
+rule html_report:
+    """The reader's page, results/index.html: the claims and their verdicts, then each claim's
+    figures (captioned) and tables."""
+    input:
+        PRODUCTS,
+        claims=f"{RESULTS}/claims.csv",
+        report=f"{RESULTS}/report.md",
+        provenance=f"{RESULTS}/provenance.json",
+        captions=glob.glob(os.path.join(workflow.basedir, "report", "*.rst")),
+    output:
+        page=f"{RESULTS}/index.html",
+    params:
+        results=lambda wildcards, output: os.path.dirname(output.page),
+        figures=figures_dir,
+        captions=lambda wildcards, input: os.path.dirname(input.captions[0]),
+    log:
+        f"{LOGS}/html_report.log",
+    conda:
+        "envs/msk.yaml"
+    script:
+        "experiments/html_report.py"
 
 
 rule provenance:
