@@ -2,10 +2,11 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
+.PHONY: reproduce test smoke report-check paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
 
 $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
+	@command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium)
 	python3 -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'
@@ -29,7 +30,11 @@ paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml), t
 smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke), and its HTML report
 	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run
 
-report: $(VENV)/.installed      ## the HTML report (figures, captions, tables) of the last default run
+# The smoke run's page (work/smoke/results/index.html) in headless Chromium: fails if it is missing.
+report-check: $(VENV)/.installed  ## the browser test of the reader's page of the last smoke run
+	MSK_REPORT=work/smoke/results/index.html $(BIN)/python -m pytest -q tests/test_report_page.py
+
+report: $(VENV)/.installed      ## Snakemake's HTML report (provenance, rule graph, runtimes) of the last default run
 	$(BIN)/snakemake --report results/report.html
 
 test: $(VENV)/.installed        ## the test suite (pytest; CI runs it, then lint, then smoke)
