@@ -162,15 +162,15 @@ PAGE = """<!DOCTYPE html>
 <style>
 body { font: 15px/1.4 system-ui, sans-serif; margin: 0 auto; padding: 0 1.5em 4em; max-width: 1500px;
        color: #222; }
-h1 { font-size: 1.5em; margin: 0.6em 0 0.2em; } h2 { margin-top: 2em; border-bottom: 1px solid #ccc; }
-p.lead { margin: 0.2em 0 0.8em; }
+h1 { font-size: 1.3em; margin: 0.4em 0 0.1em; } h2 { margin-top: 2em; border-bottom: 1px solid #ccc; }
+p.lead { margin: 0.1em 0 0.5em; font-size: 13px; }
 table { border-collapse: collapse; font-size: 13px; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; vertical-align: top; text-align: left; }
 th { background: #f3f3f3; }
-#claims td.measured { font-size: 12px; color: #444; }
-#claims { line-height: 1.25; width: 100%; } #claims td.id { white-space: nowrap; }
-#claims td.verdict { width: 8em; } #claims td.paper { width: 18%; } #claims td.measured { width: 52%; }
-#claims td.links { font-size: 12px; }
+#claims td.measured { font-size: 11.5px; color: #444; }
+#claims { line-height: 1.2; width: 100%; } #claims td.id { white-space: nowrap; }
+#claims td.verdict { width: 7.5em; } #claims td.paper { width: 17%; } #claims td.measured { width: 56%; }
+#claims td.links { font-size: 11.5px; }
 .verdict span { padding: 0 4px; border-radius: 3px; font-weight: 600; display: inline-block; }
 .v-reproduced { background: #cdeccd; } .v-reproduced-with-a-difference { background: #fde7b0; }
 .v-not-reproduced { background: #f6c4c4; } .v-not-measured { background: #e4e4e4; }
