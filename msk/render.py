@@ -217,7 +217,7 @@ def figure_grid(images, titles, ncols: int, path) -> Path:
     dpi = 100
     # about 0.6 em per character of DejaVu Sans
     font_px = min(w / 16, w / (0.6 * max(map(len, titles)))) if titles else 0
-    title_px = round(1.6 * font_px)
+    title_px = round(1.6 * font_px) + 8 if titles else 0     # + matplotlib's title pad, 6 pt
     fig = Figure(figsize=(ncols * w / dpi, nrows * (h + title_px) / dpi), dpi=dpi)
     for i, img in enumerate(images):
         r, c = divmod(i, ncols)

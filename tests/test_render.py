@@ -304,11 +304,11 @@ def test_figure_grid_writes_one_png(tmp_path, sphere):
 
 
 def test_figure_grid_titles_grow_with_the_cells(tmp_path, sphere):
-    # a 400-px cell gets a title band of 40 px (a 25-px font); a long title gets a smaller font
+    # a 400-px cell gets a title band of 48 px (a 25-px font and the pad); a long title a smaller font
     image = render(sphere, sphere.V[:, 0], size=(400, 400))
     heights = [matplotlib.image.imread(figure_grid([image], [title], 1, tmp_path / "g.png")).shape[0]
                for title in ("short", "x" * 80)]
-    assert heights == [440, 400 + round(1.6 * 400 / 48)]
+    assert heights == [448, 400 + round(1.6 * 400 / 48) + 8]
 
 
 # ---- bad input --------------------------------------------------------------------------
