@@ -4,8 +4,6 @@
 FIG1 = config["figure1"]
 FIG4 = config["figure4"]
 FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s, FIG1["y"]) for s in FIG1["scales"]]
-FIG4_KERNELS = [kernel_file(m, kind, s) for m in FIG4["meshes"]
-                for kind in ("prebiharmonic", "biharmonic") for s in FIG4["scales"]]
 
 
 PRODUCTS += [
@@ -13,7 +11,7 @@ PRODUCTS += [
     f"{FIGURES}/gallery.png",
     f"{FIGURES}/figure1.png",
     f"{FIGURES}/figure2.png",
-    f"{FIGURES}/figure4.png",
+    *[f"{FIGURES}/figure4_{m}.png" for m in FIG4["meshes"]],
     f"{RESULTS}/limits.csv",
     f"{RESULTS}/solver_agreement.csv",
     f"{RESULTS}/support_growth.csv",
@@ -87,7 +85,8 @@ rule figure1:
         mesh=f"{WORK}/meshes/{FIG1['mesh']}.npz",
         kernels=FIG1_KERNELS,
     output:
-        figure=report(f"{FIGURES}/figure1.png", caption="../report/figure1.rst", category="Kernels"),
+        figure=report(f"{FIGURES}/figure1.png", caption="../report/figure1.rst", category="Kernels",
+                      subcategory="Support (C1, C4)"),
         csv=f"{RESULTS}/figure1_supports.csv",
     params:
         size=config["render"]["size"],
@@ -102,7 +101,8 @@ rule figure1:
 rule figure2:
     """P_t and B_t in 1D at t and 2t; the stretching claim C10."""
     output:
-        figure=report(f"{FIGURES}/figure2.png", caption="../report/figure2.rst", category="Kernels"),
+        figure=report(f"{FIGURES}/figure2.png", caption="../report/figure2.rst", category="Kernels",
+                      subcategory="1D stretching (C10)"),
         csv=f"{RESULTS}/figure2_1d.csv",
         md=f"{RESULTS}/figure2_1d.md",
     params:
@@ -116,17 +116,22 @@ rule figure2:
 
 
 rule figure4:
-    """P_t and B_t on several models and scales."""
+    """P_t and B_t on one model at several scales (the paper's Figure 4: one image per model, so
+    that each fits a screen)."""
     input:
-        meshes=[f"{WORK}/meshes/{m}.npz" for m in FIG4["meshes"]],
-        kernels=FIG4_KERNELS,
+        mesh=f"{WORK}/meshes/{{mesh}}.npz",
+        kernels=lambda w: [kernel_file(w.mesh, kind, s) for kind in ("prebiharmonic", "biharmonic")
+                           for s in FIG4["scales"]],
     output:
-        report(f"{FIGURES}/figure4.png", caption="../report/figure4.rst", category="Kernels"),
+        report(f"{FIGURES}/figure4_{{mesh}}.png", caption="../report/figure4.rst", category="Kernels",
+               subcategory="Figure 4 (C1, C2)"),
+    wildcard_constraints:
+        mesh="|".join(FIG4["meshes"]),
     params:
         size=config["render"]["size"],
         scales=FIG4["scales"],
     log:
-        f"{LOGS}/figure4.log",
+        f"{LOGS}/figure4/{{mesh}}.log",
     conda:
         "../envs/msk.yaml"
     script:
