@@ -1,6 +1,6 @@
 """Benchmark: the active set on large supports, from three starts, against whole-mesh Clarabel.
 
-On the 28K-vertex bunny, at the first of bench_solvers.py's seeded centres, P_t (nonneg) at
+On the 28K-vertex bunny (or ``--mesh``), at the first of bench_solvers.py's seeded centres, P_t (nonneg) at
 t_max/16 and t_max/4 and B_t at t_max/64, t_max/16 and t_max/4: whole-mesh ``clarabel-faer`` (the
 baseline and the reference kernel), then :func:`msk.local.active_set` (up to 40 iterations, no
 budget) from
@@ -10,15 +10,19 @@ budget) from
   :data:`msk.local.PREDICTED_RINGS`), the cold start of ``auto`` on supports this large;
 - ``whole``: every vertex;
 
-and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support.csv``: per row the
-start, iterations, whether it converged, seconds, the ratio to the baseline's seconds and the
+and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support[_MESH].csv``: per row
+the start, iterations, whether it converged, seconds, the ratio to the baseline's seconds and the
 largest difference to the reference. Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_large_support.py
+    .venv/bin/python benchmarks/bench_large_support.py [--mesh human-subdivided50000]
+
+(``--mesh``: a name of :func:`msk.load_mesh` or of the hard-mesh corpus,
+:data:`msk.repro.hard_meshes.CORPUS`; the bunny by default.)
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
@@ -30,15 +34,22 @@ from msk import coarse, local, qp
 from msk.certificate import SUPPORT_TOL
 from msk.io import atomic_path
 from msk.kernel import kernel, tmax
+from msk.repro import hard_meshes
 
 CELLS = [("prebiharmonic", 1 / 16), ("prebiharmonic", 1 / 4), ("biharmonic", 1 / 64),
          ("biharmonic", 1 / 16), ("biharmonic", 1 / 4)]
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--mesh", default="bunny", help="mesh name (default: bunny)")
+    args = parser.parse_args()
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
-    mesh = msk.load_mesh("bunny")
+    if args.mesh in hard_meshes.CORPUS:
+        mesh = hard_meshes.build(args.mesh)
+    else:
+        mesh = msk.load_mesh(args.mesh)
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency  # noqa: B018
     y = int(np.random.default_rng(0).integers(0, mesh.n_vertices, 5)[0])
     rows = []
@@ -80,7 +91,8 @@ def main() -> None:
         print(rows[-1], flush=True)
     table = pd.DataFrame(rows)
     table["ratio_to_baseline"] = table.seconds / table.baseline_seconds
-    with atomic_path(out / "bench_large_support.csv") as tmp:
+    name = "" if args.mesh == "bunny" else f"_{args.mesh}"
+    with atomic_path(out / f"bench_large_support{name}.csv") as tmp:
         table.to_csv(tmp, index=False)
     print(table.drop(columns=["centre", "baseline_seconds"]).to_markdown(index=False,
                                                                         floatfmt=".3g"))
