@@ -343,8 +343,8 @@ CLAIMS = [
      ["robustness_noise.csv", "robustness_tessellation.csv"]),
     ("C9", "P_t is never noticeably negative", c9, ["solver_agreement.csv"]),
     ("C10", "1D: the kernel for 2t is the kernel for t stretched twice", c10, ["figure2_1d.csv"]),
-    ("C11", "time about linear in mesh size; heat by expm slows at small t", c11,
-     ["table1.csv", "table1_slopes.csv"]),
+    ("C11", "time about linear in mesh size; heat by expm slows at large t, the spectral sum at "
+     "small t", c11, ["table1.csv", "table1_slopes.csv"]),
     ("C12", "P forgets y at large t like heat; B keeps isocontours centred on y", c12, ["figure6.csv"]),
     ("C13", "RBF interpolation with P_t at t = Area/m reproduces the anchors", c13, ["interpolation.csv"]),
     ("C14", "B descriptors distinguish points better than heat; two landmarks give a dense map",
