@@ -121,8 +121,8 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     region : (n,) bool
         Warm: the support of ``start``, grown ring by ring until its area is 1.2 t / start_t times
         the support's area. Cold: the smallest ring of y of area >= START_AREA * t if that has at
-        most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh; else the support of
-        the coarse kernel (:func:`msk.coarse.predicted_support`) grown by
+        most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh, or for P_t if it is the
+        whole mesh; else the support of the coarse kernel (:func:`msk.coarse.predicted_support`) grown by
         :data:`PREDICTED_RINGS` rings (the ring of y where the coarse problem has no answer, e.g.
         t below its t_min).
     signs : (n,) float or None
@@ -144,7 +144,11 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         if w[grown].sum() >= target or grown.all() or np.array_equal(grown, region):
             break
         region = grown
-    if start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
+    # P_t's support has about 5.4 t of area (benchmarks/bench_solvers.py, SUPPORT_AREA), so a ring
+    # of START_AREA t that covers the mesh says the support covers most of it; B_t's support area
+    # over t varies with t_max / area (17 on the bunny, far less where t_max nears the area)
+    if (start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n)
+            and (problem.zero_mean or not grown.all())):
         predicted = predicted_support(mesh, problem)
         if predicted is not None:
             predicted[y] = True
