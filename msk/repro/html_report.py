@@ -167,10 +167,10 @@ p.lead { margin: 0.1em 0 0.5em; font-size: 13px; }
 table { border-collapse: collapse; font-size: 13px; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; vertical-align: top; text-align: left; }
 th { background: #f3f3f3; }
-#claims td.measured { font-size: 11.5px; color: #444; }
-#claims { line-height: 1.2; width: 100%; } #claims td.id { white-space: nowrap; }
-#claims td.verdict { width: 7.5em; } #claims td.paper { width: 17%; } #claims td.measured { width: 56%; }
-#claims td.links { font-size: 11.5px; }
+#claims td.measured { font-size: 11px; color: #444; }
+#claims { line-height: 1.15; width: 100%; } #claims td.id { white-space: nowrap; }
+#claims td.verdict { width: 10.5em; } #claims td.paper { width: 16%; } #claims td.measured { width: 54%; }
+#claims td.links { font-size: 11px; }
 .verdict span { padding: 0 4px; border-radius: 3px; font-weight: 600; display: inline-block; }
 .v-reproduced { background: #cdeccd; } .v-reproduced-with-a-difference { background: #fde7b0; }
 .v-not-reproduced { background: #f6c4c4; } .v-not-measured { background: #e4e4e4; }
