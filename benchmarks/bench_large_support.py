@@ -6,8 +6,8 @@ baseline and the reference kernel), then :func:`msk.local.active_set` (up to 40 
 budget) from
 
 - ``reference``: the reference kernel's own support and signs;
-- ``coarse``: the coarse problem's prediction (:func:`msk.coarse.predicted_support`, grown by
-  :data:`msk.local.PREDICTED_RINGS`), the cold start of ``auto`` on supports this large;
+- ``coarse``: the coarse problem's prediction (:func:`msk.local.predicted_region`), the cold
+  start of ``auto`` on supports this large;
 - ``whole``: every vertex;
 
 and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support[_MESH].csv``: per row
@@ -30,11 +30,11 @@ import numpy as np
 import pandas as pd
 
 import msk
-from msk import coarse, local, qp
+from msk import local, qp
 from msk.certificate import SUPPORT_TOL
-from msk.io import atomic_path
 from msk.kernel import kernel, tmax
 from msk.repro import hard_meshes
+from msk.repro.workflow import write_table
 
 CELLS = [("prebiharmonic", 1 / 16), ("prebiharmonic", 1 / 4), ("biharmonic", 1 / 64),
          ("biharmonic", 1 / 16), ("biharmonic", 1 / 4)]
@@ -66,9 +66,7 @@ def main() -> None:
                 "support": int((np.abs(reference) > SUPPORT_TOL).sum())}
         rows.append(base | {"start": "clarabel-faer (baseline)", "seconds": baseline})
         support = np.abs(reference) > SUPPORT_TOL
-        predicted = coarse.predicted_support(mesh, problem)
-        for _ in range(local.PREDICTED_RINGS):
-            predicted = predicted | (mesh.adjacency @ predicted)
+        predicted = local.predicted_region(mesh, problem)
         starts = {"reference": (support, np.sign(reference)), "coarse": (predicted, None),
                   "whole": (np.ones(mesh.n_vertices, bool), None)}
         for name, (region, signs) in starts.items():
@@ -92,8 +90,7 @@ def main() -> None:
     table = pd.DataFrame(rows)
     table["ratio_to_baseline"] = table.seconds / table.baseline_seconds
     name = "" if args.mesh == "bunny" else f"_{args.mesh}"
-    with atomic_path(out / f"bench_large_support{name}.csv") as tmp:
-        table.to_csv(tmp, index=False)
+    write_table(table, out / f"bench_large_support{name}.csv")
     print(table.drop(columns=["centre", "baseline_seconds"]).to_markdown(index=False,
                                                                         floatfmt=".3g"))
 

@@ -71,14 +71,9 @@ def predicted_support(mesh, problem: qp.Problem) -> np.ndarray | None:
 
     The aggregates are computed once per mesh and cached with it.
     """
-    try:
-        label, k = _LABELS[mesh]
-    except (KeyError, TypeError):
-        label, k = aggregates(mesh.adjacency)
-        try:
-            _LABELS[mesh] = (label, k)
-        except TypeError:
-            pass
+    if mesh not in _LABELS:
+        _LABELS[mesh] = aggregates(mesh.adjacency)
+    label, k = _LABELS[mesh]
     coarse = coarse_problem(problem, label, k)
     # a wider budget: the coarse kernel's support falls short of the fine one's on the parts of a
     # mesh finer than its aggregates, and a region too small costs the working set another round

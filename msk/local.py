@@ -122,9 +122,8 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         Warm: the support of ``start``, grown ring by ring until its area is 1.2 t / start_t times
         the support's area. Cold: the smallest ring of y of area >= START_AREA * t if that has at
         most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh, or for P_t if it is the
-        whole mesh; else the support of the coarse kernel (:func:`msk.coarse.predicted_support`) grown by
-        :data:`PREDICTED_RINGS` rings (the ring of y where the coarse problem has no answer, e.g.
-        t below its t_min).
+        whole mesh; else :func:`predicted_region` (the ring of y where the coarse problem has no
+        answer, e.g. t below its t_min).
     signs : (n,) float or None
         ``sign(start)`` on its support (0 elsewhere), None for a cold start.
     predicted : bool, whether ``region`` is the coarse prediction
@@ -149,13 +148,22 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     # over t varies with t_max / area (17 on the bunny, far less where t_max nears the area)
     if (start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n)
             and (problem.zero_mean or not grown.all())):
-        predicted = predicted_support(mesh, problem)
+        predicted = predicted_region(mesh, problem)
         if predicted is not None:
-            predicted[y] = True
-            for _ in range(PREDICTED_RINGS):
-                predicted = predicted | (mesh.adjacency @ predicted)
             return predicted, None, True
     return grown, signs, False
+
+
+def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:
+    """(n,) bool: y and the coarse kernel's support (:func:`msk.coarse.predicted_support`) grown
+    by :data:`PREDICTED_RINGS` rings; None where the coarse problem has no answer."""
+    support = predicted_support(mesh, problem)
+    if support is None:
+        return None
+    support[problem.y] = True
+    region = np.zeros(problem.n, bool)
+    region[mesh.ring(np.flatnonzero(support), PREDICTED_RINGS)] = True
+    return region
 
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,

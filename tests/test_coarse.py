@@ -56,17 +56,16 @@ def test_coarse_problem_keeps_the_constants_and_the_area():
 
 @pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
 def test_the_prediction_lies_over_the_support(kind):
-    """The coarse kernel's support, read on the fine vertices and grown by PREDICTED_RINGS,
-    holds nearly all of the kernel's (the working set grows the region over what it misses)."""
+    """The coarse kernel's support, read on the fine vertices and grown by PREDICTED_RINGS
+    (local.predicted_region), holds nearly all of the kernel's (the working set grows the region
+    over what it misses)."""
     mesh = msk.load_mesh("cow")
     y = 1500
     t = tmax(mesh, y, kind) / 16
     problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
                          zero_mean=kind == "biharmonic",
                          formulation="exact" if kind == "biharmonic" else "nonneg")
-    predicted = coarse.predicted_support(mesh, problem)
-    for _ in range(local.PREDICTED_RINGS):
-        predicted = predicted | (mesh.adjacency @ predicted)
+    predicted = local.predicted_region(mesh, problem)
     support = kernel(mesh, y, kind, t=t, solver="clarabel").support
     assert (support & ~predicted).sum() <= 0.02 * support.sum()
     assert predicted.sum() <= 2.5 * support.sum()
