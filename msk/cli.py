@@ -17,10 +17,22 @@ def _cmd_datasets(args) -> None:
         print(f"{name:<{width}}  {n:>6} vertices  {description}  [{source}; {licence}]")
 
 
-def _cmd_info(args) -> None:
-    from msk.datasets import load_mesh
+def _load(args):
+    from msk.datasets import load_domain
 
-    mesh = load_mesh(args.mesh, laplacian=args.laplacian)
+    return load_domain(args.mesh, laplacian=args.laplacian, points=args.points,
+                       n_neighbors=args.neighbors)
+
+
+def _cmd_info(args) -> None:
+    from msk.mesh import Mesh
+
+    mesh = _load(args)
+    if not isinstance(mesh, Mesh):
+        summary = mesh.summary()
+        print(json.dumps(summary) if args.json else "\n".join(
+            f"{k:>19}: {v:.6g}" if isinstance(v, float) else f"{k:>19}: {v}" for k, v in summary.items()))
+        return
     summary = mesh.summary()
     summary["valid"] = True  # load_mesh raises on an invalid mesh
     quality = mesh.quality.as_dict()
@@ -37,14 +49,13 @@ def _cmd_info(args) -> None:
 def _cmd_kernel(args) -> None:
     from pathlib import Path
 
-    from msk.datasets import load_mesh
     from msk.io import require_folder, write_values
 
     out = Path(args.output)
     if out.suffix.lower() not in (".ply", ".npy", ".csv"):
         raise ValueError(f"{out}: output must end in .ply, .npy or .csv")
     require_folder(out)  # before the solve, not after it
-    mesh = load_mesh(args.mesh, laplacian=args.laplacian)
+    mesh = _load(args)
     if args.kind == "heat":
         from msk.spectral import heat_kernel
 
@@ -67,22 +78,27 @@ def _cmd_kernel(args) -> None:
 
 
 def _cmd_tmax(args) -> None:
-    from msk.datasets import load_mesh
     from msk.kernel import tmax
 
-    print(f"{tmax(load_mesh(args.mesh, laplacian=args.laplacian), args.vertex, args.kind):.12g}")
+    print(f"{tmax(_load(args), args.vertex, args.kind):.12g}")
 
 
-def _laplacian_option(p: argparse.ArgumentParser) -> None:
+def _domain_options(p: argparse.ArgumentParser) -> None:
     from msk.operators import LAPLACIANS
 
     p.add_argument("--laplacian", default="cotan", choices=LAPLACIANS,
                    help="the mesh's Laplacian: cotan (the paper's, default) or intrinsic-delaunay")
+    p.add_argument("--points", action="store_true",
+                   help="take a mesh's vertices as a point cloud (.xyz, .npy and face-less .ply files "
+                        "always are one)")
+    p.add_argument("--neighbors", type=int, default=30,
+                   help="point clouds: neighbours of each point's local triangulation (robust-laplacian)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="msk", description="Multiscale pre-biharmonic and biharmonic kernels on meshes.")
+        prog="msk",
+        description="Multiscale pre-biharmonic and biharmonic kernels on meshes and point clouds.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("datasets", help="list the named data sets with sizes, source and licence")
@@ -90,13 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="vertices, faces, area, components, boundary loops, validity, "
                                     "quality (stiffness, angles, needles, caps, tiny areas)")
-    p.add_argument("mesh", help="data set name or mesh file (.obj .ply .off .stl)")
+    p.add_argument("mesh", help="data set name, mesh file (.obj .ply .off .stl) or point cloud "
+                                "(.ply .xyz .npy)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    _laplacian_option(p)
+    _domain_options(p)
     p.set_defaults(run=_cmd_info)
 
     p = sub.add_parser("kernel", help="one kernel column K(., y), written to .ply, .npy or .csv")
-    p.add_argument("mesh", help="data set name or mesh file")
+    p.add_argument("mesh", help="data set name, mesh file or point cloud")
     p.add_argument("--kind", required=True, choices=["prebiharmonic", "biharmonic", "heat"])
     p.add_argument("--vertex", "-y", required=True, type=int, help="index of the centre y")
     scale = p.add_mutually_exclusive_group(required=True)
@@ -110,14 +127,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="heat only (msk.spectral.HEAT_METHODS; auto: expm where it is the faster, "
                         "else rational)")
     p.add_argument("-o", "--output", required=True, help="OUT.ply | OUT.npy | OUT.csv")
-    _laplacian_option(p)
+    _domain_options(p)
     p.set_defaults(run=_cmd_kernel)
 
     p = sub.add_parser("tmax", help="t_max of a kernel at a vertex (area units)")
     p.add_argument("mesh")
     p.add_argument("--vertex", "-y", required=True, type=int)
     p.add_argument("--kind", required=True, choices=["prebiharmonic", "biharmonic"])
-    _laplacian_option(p)
+    _domain_options(p)
     p.set_defaults(run=_cmd_tmax)
     return parser
 

@@ -134,3 +134,40 @@ def load_mesh(name_or_path, *, laplacian: str = "cotan") -> Mesh:
         raise DatasetError(f"unknown data set {key!r}; known: {', '.join(DATASETS)} "
                            "(or give a path to a .obj, .ply, .off or .stl file)")
     return mesh if laplacian == "cotan" else mesh.with_laplacian(laplacian)
+
+
+def load_domain(name_or_path, *, laplacian: str = "cotan", points: bool = False,
+                n_neighbors: int = 30):
+    """A :class:`Mesh` or a :class:`msk.PointCloud` by data set name or file path.
+
+    A ``.xyz`` or ``.npy`` file, or a ``.ply`` file without faces, is a point cloud (with
+    robust-laplacian's Laplacian of ``n_neighbors`` neighbours); anything else is a mesh (see
+    :func:`load_mesh`, with ``laplacian``). ``points=True`` takes a mesh's vertices as a point cloud.
+
+    Examples
+    --------
+    >>> import msk
+    >>> from msk.datasets import load_domain
+    >>> type(load_domain("sphere")).__name__, type(load_domain("sphere", points=True)).__name__
+    ('Mesh', 'PointCloud')
+    """
+    from msk.pointcloud import PointCloud, read_points
+
+    path = Path(str(name_or_path))
+    suffix = path.suffix.lower()
+    if str(name_or_path) not in DATASETS and (suffix in (".xyz", ".npy")
+                                               or suffix == ".ply" and not _ply_has_faces(path)):
+        return PointCloud(read_points(path), n_neighbors=n_neighbors, name=str(path))
+    mesh = load_mesh(name_or_path, laplacian=laplacian)
+    return PointCloud.from_mesh(mesh, n_neighbors=n_neighbors) if points else mesh
+
+
+def _ply_has_faces(path: Path) -> bool:
+    """Whether the PLY header of ``path`` declares at least one face (False if unreadable)."""
+    try:
+        with open(path, "rb") as fh:
+            header = fh.read(4096).split(b"end_header")[0].decode("ascii", "replace")
+    except OSError:
+        return False
+    return any(line.split()[:2] == ["element", "face"] and int(line.split()[2]) > 0
+               for line in header.splitlines() if len(line.split()) == 3)

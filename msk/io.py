@@ -131,11 +131,12 @@ def atomic_path(path):
         tmp.unlink(missing_ok=True)
 
 
-def write_values(path, values, mesh: Mesh | None = None) -> None:
+def write_values(path, values, mesh=None) -> None:
     """Write per-vertex ``values`` (n,) to ``.npy``, ``.csv`` (``vertex,value``) or ``.ply``.
 
-    ``.ply`` needs ``mesh``: it stores the mesh with the value as vertex ``quality`` (MeshLab's
-    per-vertex scalar) and as colours in the paper's legend.
+    ``.ply`` needs ``mesh``, a :class:`Mesh` or a :class:`msk.PointCloud` (written as points, no
+    faces): it stores the positions with the value as vertex ``quality`` (MeshLab's per-vertex
+    scalar) and as colours in the paper's legend.
 
     Examples
     --------
@@ -155,8 +156,9 @@ def write_values(path, values, mesh: Mesh | None = None) -> None:
     if suffix not in (".npy", ".csv", ".ply"):
         raise ValueError(f"{path}: unsupported output format {suffix!r}; use .ply, .npy or .csv")
     if suffix == ".ply":
-        if mesh is None:
-            raise ValueError(f"{path}: writing .ply needs the mesh")
+        if not hasattr(mesh, "V"):
+            raise ValueError(f"{path}: writing .ply needs a mesh or a point cloud (a graph has no "
+                             "positions: write .npy or .csv)")
         if values.shape != (mesh.n_vertices,):
             raise ValueError(f"{path}: {values.size} values for {mesh.n_vertices} vertices")
     with atomic_path(path) as tmp:
@@ -190,10 +192,11 @@ def write_ply(path, mesh: Mesh, values=None) -> None:
         _write_ply(tmp, mesh, values)
 
 
-def _write_ply(path: Path, mesh: Mesh, values) -> None:
+def _write_ply(path: Path, mesh, values) -> None:
     from msk.colormap import paper_colors
 
-    n, m = mesh.n_vertices, mesh.n_faces
+    F = mesh.F if isinstance(mesh, Mesh) else np.zeros((0, 3), np.int64)    # a point cloud
+    n, m = len(mesh.V), len(F)
     fields = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
     header = ["ply", "format binary_little_endian 1.0", f"element vertex {n}",
               "property float x", "property float y", "property float z"]
@@ -209,7 +212,7 @@ def _write_ply(path: Path, mesh: Mesh, values) -> None:
         vert["red"], vert["green"], vert["blue"] = rgb.T
         vert["quality"] = values
     face = np.empty(m, dtype=[("k", "u1"), ("v", "<i4", (3,))])
-    face["k"], face["v"] = 3, mesh.F
+    face["k"], face["v"] = 3, F
     with open(path, "wb") as fh:
         fh.write(("\n".join(header) + "\n").encode("ascii"))
         fh.write(vert.tobytes())

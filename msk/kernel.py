@@ -188,8 +188,7 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
         return _auto(mesh, y, kind, t, t_max, formulation)
     if solver not in qp.SOLVERS:
         raise KernelError(f"unknown solver {solver!r}; choose one of auto, {', '.join(qp.SOLVERS)}")
-    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
-                         zero_mean=kind == "biharmonic", formulation=formulation)
+    problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     return _certified_solve(problem, mesh, kind, scale, t_max, solver)
 
 
@@ -201,8 +200,7 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
     scale = t / t_max
     if scale >= 1.0:
         return _limit_kernel(mesh, y, kind, t, t_max, formulation)
-    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
-                         zero_mean=kind == "biharmonic", formulation=formulation)
+    problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     found = local.solve(mesh, problem, None if start is None else start.values,
                         None if start is None else start.t)
     if found is None:
@@ -305,8 +303,7 @@ def _limit_kernel(mesh, y, kind, t, t_max, formulation) -> Kernel:
 
         values = global_biharmonic_kernel(mesh, y).limit
     seconds = time.perf_counter() - start
-    problem = qp.Problem(L=mesh.laplacian, w=np.asarray(mesh.vertex_areas), y=y, t=t,
-                         zero_mean=kind == "biharmonic", formulation=formulation)
+    problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     cert = certify_problem(problem, values)
     return Kernel(values=values, kind=kind, y=y, t=t, scale=t / t_max, t_max=t_max, solver="limit",
                   formulation=formulation, seconds=seconds, certificate=cert)

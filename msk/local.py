@@ -13,7 +13,8 @@ Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certifi
    point is a KKT point to machine precision. It can cycle (``Q`` is not an M-matrix): it stops
    after ``patience`` iterations without progress.
 2. **Working set** (:func:`working_set`), the fallback. The kernel is solved with Clarabel on the
-   part of the mesh made of the faces touching the two-ring of a region ``R``; by the partial-model
+   part of the domain around the two-ring of a region ``R`` (:meth:`msk.domain.Domain.part`: on a
+   mesh the faces touching it, on a graph the subgraph on it and its neighbours); by the partial-model
    property (C5) that is the whole-mesh kernel once ``R`` holds the support. Where the whole-mesh
    dual condition fails, ``R`` grows (violators plus a ring) and the part is solved again.
 
@@ -231,7 +232,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
 def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):
     """Clarabel on the part of the mesh around ``region``, grown until the certificate passes.
 
-    Each round solves :class:`msk.qp.Problem` on the faces touching ``ring(region, 2)``, zero-pads
+    Each round solves :class:`msk.qp.Problem` on ``mesh.part(ring(region, 2))``, zero-pads
     the part's kernel and certifies it on the whole mesh; if it fails, ``region`` takes the kernel's
     support and the whole-mesh dual violators, plus one ring. A failure with no violator is retried
     once with Clarabel's tight tolerances.
@@ -251,7 +252,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         near = mesh.ring(np.flatnonzero(region), 2)
         if len(near) > LARGE * n:
             break
-        part, vertex_map = mesh.submesh(np.isin(mesh.F, near).any(axis=1))
+        part, vertex_map = mesh.part(near)
         sub = qp.Problem(L=part.laplacian, w=np.asarray(part.vertex_areas),
                          y=int(np.searchsorted(vertex_map, y)), t=problem.t,
                          zero_mean=problem.zero_mean, formulation=problem.formulation)

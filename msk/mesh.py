@@ -12,14 +12,14 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
+from msk.domain import Domain
 from msk.errors import MeshError
 from msk.operators import LAPLACIANS, face_areas, laplacian_and_areas, vertex_normals
 
 
-class Mesh:
-    """A validated triangle mesh.
+class Mesh(Domain):
+    """A validated triangle mesh (a :class:`msk.domain.Domain`).
 
     Parameters
     ----------
@@ -132,24 +132,6 @@ class Mesh:
         A = sp.coo_matrix((np.ones(len(E), bool), (E[:, 0], E[:, 1])), shape=(n, n))
         return (A + A.T).tocsr()
 
-    def ring(self, vertices, k: int = 1) -> np.ndarray:
-        """Sorted vertex ids within ``k`` edges of ``vertices`` (the k-ring, including them)."""
-        mask = np.zeros(self.n_vertices, bool)
-        mask[np.asarray(vertices, dtype=np.int64)] = True
-        A = self.adjacency
-        for _ in range(k):
-            mask = mask | (A @ mask)
-        return np.flatnonzero(mask)
-
-    @cached_property
-    def component_labels(self) -> np.ndarray:
-        """(n,) connected-component id of each vertex."""
-        return connected_components(self.adjacency, directed=False)[1]
-
-    @property
-    def n_components(self) -> int:
-        return int(self.component_labels.max()) + 1
-
     @cached_property
     def boundary_loops(self) -> list[np.ndarray]:
         """Boundary loops, each an array of vertex ids in order along the loop."""
@@ -172,6 +154,11 @@ class Mesh:
         """
         V, F, vertex_map = compact(self.V, self.F[np.asarray(faces)])
         return Mesh(V, F, name=f"{self.name}-part", laplacian=self.laplacian_kind), vertex_map
+
+    def part(self, vertices) -> tuple[Mesh, np.ndarray]:
+        """The faces touching ``vertices``: on those vertices its cotangent Laplacian is the whole
+        mesh's (:meth:`msk.domain.Domain.part`); see :meth:`submesh` for ``vertex_map``."""
+        return self.submesh(np.isin(self.F, vertices).any(axis=1))
 
     def repaired(self) -> tuple[Mesh, np.ndarray]:
         """A valid copy (same Laplacian kind) built with pymeshlab's cleaning filters, and the map of

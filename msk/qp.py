@@ -59,6 +59,14 @@ class Problem:
         return self.w / unit, self.t / unit
 
 
+def kernel_problem(domain, y: int, kind: str, t: float, formulation: str = "nonneg") -> Problem:
+    """The problem of the kernel ``kind`` ("prebiharmonic" or "biharmonic") at vertex ``y`` with
+    budget ``t`` on ``domain`` (any :class:`msk.domain.Domain`); B_t is always in the exact form."""
+    return Problem(L=domain.laplacian, w=np.asarray(domain.vertex_areas), y=y, t=t,
+                   zero_mean=kind == "biharmonic",
+                   formulation="exact" if kind == "biharmonic" else formulation)
+
+
 @dataclass(frozen=True)
 class Solution:
     """A solver's answer: ``f`` (n,) (nan where the solver failed), its status string, wall

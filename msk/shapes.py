@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
-
 import numpy as np
 import scipy.sparse as sp
 
+from msk.graph import Graph
 from msk.mesh import Mesh
 
 
@@ -99,12 +97,13 @@ def patch(n: int = 41, size: float = 1.0) -> Mesh:
     return Mesh(V, np.concatenate([t1, t2]), name="patch")
 
 
-@dataclass(frozen=True)
-class Path1D:
+class Path1D(Graph):
     """A uniform path graph on [-length/2, length/2]: the 1D analogue of a mesh (Figure 2).
 
-    Offers what the kernels read from a :class:`Mesh`: ``laplacian`` (n, n), ``vertex_areas`` (n,)
-    (the lengths of the dual cells), ``adjacency``, ``area`` (the length) and ``x`` (n,) positions.
+    The :class:`msk.Graph` of linear finite elements: edge weights 1/h (h = length / (n - 1)) and
+    masses the lengths of the dual cells (h, h/2 at the ends), so ``laplacian`` is the stiffness
+    matrix (1/h) tridiag(-1, 2, -1) with Neumann ends and ``area`` the length; ``x`` (n,) are
+    the positions.
 
     Examples
     --------
@@ -114,38 +113,15 @@ class Path1D:
     ([-1.0, -0.5, 0.0, 0.5, 1.0], 2.0)
     """
 
-    n: int = 2001
-    length: float = 2.0
+    def __init__(self, n: int = 2001, length: float = 2.0):
+        h = length / (n - 1)
+        masses = np.full(n, h)
+        masses[[0, -1]] = h / 2
+        edges = np.column_stack([np.arange(n - 1), np.arange(1, n)])
+        W = sp.coo_matrix((np.full(n - 1, 1 / h), edges.T), shape=(n, n))
+        super().__init__(W + W.T, masses, name="path1d")
+        self.n, self.length = n, length
 
     @property
     def x(self) -> np.ndarray:
         return np.linspace(-self.length / 2, self.length / 2, self.n)
-
-    @property
-    def n_vertices(self) -> int:
-        return self.n
-
-    @property
-    def area(self) -> float:
-        return self.length
-
-    @cached_property
-    def vertex_areas(self) -> np.ndarray:
-        h = self.length / (self.n - 1)
-        w = np.full(self.n, h)
-        w[[0, -1]] = h / 2
-        return w
-
-    @cached_property
-    def laplacian(self) -> sp.csc_matrix:
-        """Stiffness matrix of linear elements: (1/h) tridiag(-1, 2, -1), Neumann ends."""
-        h = self.length / (self.n - 1)
-        main = np.full(self.n, 2.0)
-        main[[0, -1]] = 1.0
-        off = -np.ones(self.n - 1)
-        return (sp.diags([off, main, off], [-1, 0, 1]) / h).tocsc()
-
-    @cached_property
-    def adjacency(self) -> sp.csr_matrix:
-        off = np.ones(self.n - 1, bool)
-        return sp.diags([off, off], [-1, 1], dtype=bool).tocsr()
