@@ -52,7 +52,7 @@ class Kernel:
     formulation : str
         "nonneg" (the paper's f >= 0 form of P_t) or "exact" (the |f| form; always for B_t).
     seconds : float
-        Wall time of the solve (s).
+        Wall time of the solve, every attempt included (s).
     certificate : Certificate
         KKT residuals of the whole-mesh problem at ``values`` (:mod:`msk.certificate`).
     attempts : list of dict
@@ -203,18 +203,20 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> 
     problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     found = local.solve(mesh, problem, None if start is None else start.values,
                         None if start is None else start.t)
-    if found is None:
-        return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n))
+    if found.f is None:
+        return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n),
+                                tried=found.attempts)
     return Kernel(values=found.f, kind=kind, y=y, t=t, scale=scale, t_max=t_max, solver="local",
                   formulation=formulation, seconds=found.seconds, certificate=found.certificate,
                   attempts=found.attempts)
 
 
-def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> Kernel:
+def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver, tried=()) -> Kernel:
     """Solve; on a failed certificate polish, then (once) descend from the smallest-budget kernel
     (:func:`_descend`), then retry tighter, then with Clarabel, then with Clarabel through cvxpy;
-    else raise SolverError."""
-    attempts = []
+    else raise SolverError. ``tried``: the attempts made before (the local solver's), kept first in
+    the kernel's attempts and counted in its seconds."""
+    attempts = list(tried)
     descended = False
     plan = [(solver, False), (solver, True)]
     if solver != FALLBACK:
@@ -230,7 +232,8 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
         if cert.passed:
             return Kernel(values=sol.f, kind=kind, y=problem.y, t=problem.t, scale=scale,
                           t_max=t_max, solver=name, formulation=problem.formulation,
-                          seconds=sol.seconds, certificate=cert, attempts=attempts)
+                          seconds=sum(a["seconds"] for a in attempts), certificate=cert,
+                          attempts=attempts)
         polished = _polish(problem, sol.f)
         if polished is None and not descended:
             descended = True
@@ -241,12 +244,12 @@ def _certified_solve(problem: qp.Problem, mesh, kind, scale, t_max, solver) -> K
             return Kernel(values=f, kind=kind, y=problem.y, t=problem.t, scale=scale,
                           t_max=t_max, solver=f"{name}+{info['method']}",
                           formulation=problem.formulation,
-                          seconds=sol.seconds + info["seconds"], certificate=cert,
+                          seconds=sum(a["seconds"] for a in attempts), certificate=cert,
                           attempts=attempts)
     raise SolverError(f"no solver certified {kind} at vertex {problem.y}, t = {problem.t:.6g}: "
                       + "; ".join(f"{a['solver']}{' (tight)' if a['tight'] else ''}: status "
                                   f"{a['status']}, worst KKT residual {a['worst_residual']:.2e}"
-                                  for a in attempts))
+                                  for a in attempts if "solver" in a))
 
 
 def _polish(problem: qp.Problem, f):

@@ -54,19 +54,19 @@ EXACT_PREDICTED_BUDGET = 6.0
 
 @dataclass(frozen=True)
 class LocalSolution:
-    """A certified kernel from :func:`solve`.
+    """What :func:`solve` found: a certified kernel, or None and the attempts that failed.
 
     Attributes
     ----------
-    f : (n,) float64, the kernel (1 at y)
-    certificate : the whole-mesh certificate of ``f``
-    method : "active-set" or "working-set"
+    f : (n,) float64, the kernel (1 at y), or None
+    certificate : the whole-mesh certificate of ``f`` (None with it)
+    method : "active-set", "working-set", or "none"
     seconds : wall time of the whole local solve
     attempts : one dict per stage (method, iterations or rounds, sizes, seconds, worst residual)
     """
 
-    f: np.ndarray
-    certificate: Certificate
+    f: np.ndarray | None
+    certificate: Certificate | None
     method: str
     seconds: float
     attempts: list = field(default_factory=list)
@@ -74,8 +74,9 @@ class LocalSolution:
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
           start_t: float | None = None) -> LocalSolution | None:
-    """The kernel of ``problem`` by the active set, then the working set; None if neither certifies
-    or the start region is more than :data:`LARGE` of the mesh (the whole-mesh solver's case).
+    """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
+    ``certificate`` None) if neither certifies or the start region is more than :data:`LARGE` of
+    the mesh (the whole-mesh solver's case), with the attempts made.
 
     Parameters
     ----------
@@ -87,7 +88,11 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
     if region.sum() > LARGE * problem.n:
-        return None
+        skipped = {"method": "local", "start_region": int(region.sum()),
+                   "skipped": f"start region over {LARGE:g} of the vertices",
+                   "seconds": time.perf_counter() - begin}
+        return LocalSolution(f=None, certificate=None, method="none", seconds=skipped["seconds"],
+                             attempts=[skipped])
     attempts = []
     # for |f| from a predicted region the active set gets a few factorisations: it converges in
     # that many or not at all (on large supports it cannot settle B_t's sign pattern), and then
@@ -109,7 +114,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         f, cert, info = working_set(mesh, problem, region if predicted else region | last)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
-        return None
+        f, cert, method = None, None, "none"
     return LocalSolution(f=f, certificate=cert, method=method, seconds=time.perf_counter() - begin,
                          attempts=attempts)
 

@@ -118,14 +118,16 @@ def test_an_uncertified_candidate_is_never_returned(meshes, monkeypatch):
     wrong = np.zeros(mesh.n_vertices)
     wrong[0] = 1.0
     empty = np.zeros(mesh.n_vertices, bool)
-    monkeypatch.setattr(local, "active_set", lambda *a, **k: (wrong, empty, {"method": "x"}))
+    monkeypatch.setattr(local, "active_set", lambda *a, **k: (wrong, empty, {"method": "x", "seconds": 0.0}))
     monkeypatch.setattr(local, "working_set", lambda *a, **k: (
         wrong, certify(problem.L, problem.w, 0, problem.t, wrong, zero_mean=True,
-                       formulation="exact"), {"method": "y"}))
-    assert local.solve(mesh, problem) is None
+                       formulation="exact"), {"method": "y", "seconds": 0.0}))
+    assert local.solve(mesh, problem).f is None
     k = kernel(mesh, 0, "biharmonic", t=problem.t)        # falls back to the whole mesh
     assert k.solver == "clarabel" and k.certificate.passed
     assert np.abs(k.values - wrong).max() > 0.1
+    # the failed local stages stay in the kernel's attempts, before the whole-mesh solve
+    assert [a.get("method", a.get("solver")) for a in k.attempts] == ["x", "y", "clarabel"]
 
 
 @pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
