@@ -79,12 +79,13 @@ def gradient(L, w, f) -> np.ndarray:
     return 2.0 * (L @ ((L @ f) / w)) / w
 
 
-def _multipliers(f, g, spread, others, zero_mean: bool,
-                 formulation: str) -> tuple[float, float]:
+def _multipliers(f, g, spread, others, zero_mean: bool, formulation: str,
+                 unit: float) -> tuple[float, float]:
     """Weighted least-squares fit of (lam >= 0, mu) to g_i = -mu - lam sign(f_i) on the clear
-    support, each equation divided by ``spread_i``, the size of the terms that make up ``g_i``
-    (so that a vertex whose gradient is mostly rounding, next to a sliver, does not set them)."""
-    for threshold in (1e-4, SUPPORT_TOL):
+    support (values above 1e-4 ``unit``, else above SUPPORT_TOL ``unit``), each equation divided by
+    ``spread_i``, the size of the terms that make up ``g_i`` (so that a vertex whose gradient is
+    mostly rounding, next to a sliver, does not set them)."""
+    for threshold in (1e-4 * unit, SUPPORT_TOL * unit):
         support = others & (np.abs(f) > threshold)
         if support.sum() >= 2:
             break
@@ -126,9 +127,13 @@ def certify(L, w, y: int, t: float, f, *, zero_mean: bool, formulation: str,
     spread = 2.0 * (absolute_L @ ((absolute_L @ level) / w)) / w
     others = np.ones(len(f), bool)
     others[y] = False
-    support = others & (np.abs(f) > SUPPORT_TOL)
+    # the values off y are at most 1 (a kernel's peak is at y) but far less where the budget left
+    # after y is tiny (t near t_min at a vertex of tiny area: values of 1e-10 there are the kernel,
+    # not rounding): the support is read relative to the largest of them
+    unit = min(float(np.abs(f[others]).max()), 1.0) if others.any() else 1.0
+    support = others & (np.abs(f) > SUPPORT_TOL * unit)
     lam, mu = _multipliers(f, g, np.maximum(spread, np.finfo(float).tiny), others, zero_mean,
-                           formulation)
+                           formulation, unit)
     # g has units 1/area^2; 1/Area^2 is its size for a smooth function spread over the whole
     # domain, the floor that keeps the residual meaningful when the budget is inactive (lam = 0)
     floor = 1.0 / float(w.sum()) ** 2

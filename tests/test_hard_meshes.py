@@ -167,7 +167,7 @@ def _mirror(mesh):
     return image
 
 
-def _dense_minimiser(problem, f):
+def _dense_minimiser(problem, f, support_tol=SUPPORT_TOL):
     """A second formulation, dense (numpy's QR and least squares, not msk.kkt's sparse saddle-point
     LU): the minimiser of |W^-1/2 L g|^2 over g with the support and signs of ``f``, g_y = 1 and the
     mass of each side fixed to what a used-up budget gives it (B_t: t/2 - w_y on the positive side
@@ -178,7 +178,7 @@ def _dense_minimiser(problem, f):
     from msk.certificate import gradient
 
     L, w, y = problem.L.toarray(), problem.w, problem.y
-    B = np.flatnonzero(np.abs(f) > SUPPORT_TOL)
+    B = np.flatnonzero(np.abs(f) > support_tol)
     B = B[B != y]
     s = np.sign(f[B])
     sides = [(s > 0, problem.t / 2 - w[y]), (s < 0, -problem.t / 2)] if problem.zero_mean else \
@@ -246,3 +246,32 @@ def test_descent_agrees_with_a_second_solver_on_a_clean_mesh(kind, scale):
     f, info = kkt.descent(problem)
     assert f is not None and certify_problem(problem, f).passed
     assert np.abs(f - qp.solve(problem, "cvxpy:CLARABEL", tight=True).f).max() < 1e-6
+
+
+@pytest.mark.parametrize("factor", [1.05, 10.0])
+@pytest.mark.parametrize("kind", [B, P])
+def test_kernel_near_tmin_at_a_vertex_of_tiny_area(kind, factor):
+    """sphere3-tiny-area: w_0 = 1.3e-10 against a mean area of 0.02, so near t_min the budget left
+    after y is 1e-11 to 1e-9 and the kernel's values off y are 1e-10 to 3e-8: they are the kernel,
+    not rounding. Every solver's answer was refused there (worst residual 1.0, SolverError) while
+    the certificate read the support at the absolute SUPPORT_TOL; it now reads it relative to the
+    largest value off y. The kernel must be the dense second formulation's minimiser on its support
+    to 1e-12 (and to 1e-3 of those values), and a kernel with one of them doubled, or e_y alone,
+    must fail."""
+    mesh = hm.build("sphere3-tiny-area")
+    t = factor * tmin(mesh, 0, kind)
+    k = msk.kernel(mesh, 0, kind, t=t)
+    assert k.certificate.passed
+    off_y = np.abs(np.delete(k.values, 0)).max()
+    assert 1e-11 < off_y < 1e-7
+    problem = qp.kernel_problem(mesh, 0, kind, t)
+    reference, _, _, _ = _dense_minimiser(problem, k.values, SUPPORT_TOL * off_y)
+    # the stiffness (1e9 and more) leaves the values off y exact to about 1e-13 of the peak, which
+    # is 1e-4 of them at 1.05 t_min
+    assert np.abs(k.values - reference).max() < min(1e-12, 1e-3 * off_y)
+    doubled = k.values.copy()
+    doubled[np.argmax(np.abs(np.delete(k.values, 0))) + 1] *= 2
+    assert not certify_problem(problem, doubled).passed
+    alone = np.zeros(mesh.n_vertices)
+    alone[0] = 1.0
+    assert not certify_problem(problem, alone).passed
