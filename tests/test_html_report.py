@@ -13,7 +13,7 @@ import pytest
 from msk.repro import html_report, report
 from msk.repro.html_report import caption_html, markdown_html, page
 from msk.repro.table1 import gather
-from msk.repro.workflow import pipe_table, write_table
+from msk.repro.workflow import VERDICTS, pipe_table, write_table
 
 CAPTIONS = Path(__file__).parents[1] / "report"
 
@@ -125,6 +125,15 @@ def test_the_page_links_each_claim_to_its_figures_and_tables(tmp_path):
     assert ">max |dev|</th>" in text and "commit 0123456789" in text
     # no section for what the run did not make
     assert 'id="timing"' not in text and 'id="limits"' in text
+
+
+@pytest.mark.parametrize("verdict", VERDICTS)
+def test_every_verdict_has_its_colour(tmp_path, verdict):
+    results, figures = run_folder(tmp_path)
+    text = page(claims_table(verdict=verdict), results, figures, CAPTIONS)
+    css_class = "v-" + verdict.replace(" ", "-")
+    assert text.count(f'<span class="{css_class}">{verdict}</span>') == 15
+    assert re.search(rf"\.{css_class} {{ background: #[0-9a-f]{{6}}; }}", text)
 
 
 def test_the_page_refuses_an_unknown_verdict_or_a_claim_whose_table_is_missing(tmp_path):

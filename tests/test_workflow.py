@@ -19,6 +19,13 @@ def test_worse_verdicts_are_reported_and_equal_or_better_ones_are_not():
     assert len(found) == 1 and found[0].startswith("C1:")
 
 
+def test_inconclusive_is_worse_than_any_reproduced_and_better_than_not_reproduced():
+    baseline = claims(C1="reproduced with a difference", C2="not reproduced", C3="inconclusive",
+                      C4="inconclusive")
+    current = claims(C1="inconclusive", C2="inconclusive", C3="not reproduced", C4="reproduced")
+    assert [line[:3] for line in verdict_regressions(baseline, current)] == ["C1:", "C3:"]
+
+
 def test_a_claim_missing_from_the_run_counts_as_not_measured():
     found = verdict_regressions(claims(C5="not reproduced", C6="not measured"), claims())
     assert found == ["C5: 'not reproduced' in the baseline, 'not measured' now"]

@@ -173,6 +173,7 @@ th { background: #f3f3f3; }
 #claims td.links { font-size: 11px; }
 .verdict span { padding: 0 4px; border-radius: 3px; font-weight: 600; display: inline-block; }
 .v-reproduced { background: #cdeccd; } .v-reproduced-with-a-difference { background: #fde7b0; }
+.v-inconclusive { background: #d4e3f5; }
 .v-not-reproduced { background: #f6c4c4; } .v-not-measured { background: #e4e4e4; }
 figure { margin: 1.2em 0; } img { max-width: 100%; height: auto; display: block; }
 figcaption { font-size: 14px; max-width: 75em; } figcaption .source { color: #666; }

@@ -19,7 +19,7 @@ from msk.io import atomic_path
 from msk.repro import table1
 from msk.repro.workflow import VERDICTS, pipe_table, start_log, verdict_regressions, write_table
 
-REPRODUCED, DIFFERENT, NOT, NOT_MEASURED = VERDICTS
+REPRODUCED, DIFFERENT, INCONCLUSIVE, NOT, NOT_MEASURED = VERDICTS
 
 # "exact" is the precision the kernels are certified to (KKT residual TOLERANCE = 1e-5, values to
 # about 1e-6); "near" and "robust" are an RMS difference on the union of the two supports of at most

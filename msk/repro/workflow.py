@@ -144,7 +144,10 @@ def provenance_main(snakemake) -> None:
     log.info("commit %s", record["commit"])
 
 
-VERDICTS = ("reproduced", "reproduced with a difference", "not reproduced", "not measured")
+# best first: "inconclusive" is a measurement that cannot tell the verdicts on either side of its
+# threshold apart (C11's slope interval straddling it), better than a measured failure
+VERDICTS = ("reproduced", "reproduced with a difference", "inconclusive", "not reproduced",
+            "not measured")
 
 
 def verdict_regressions(baseline, current, unchecked=()) -> list[str]:
