@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from msk.repro import report
-from msk.repro.report import DIFFERENT, NOT, NOT_MEASURED, REPRODUCED
+from msk.repro.report import DIFFERENT, INCONCLUSIVE, NOT, NOT_MEASURED, REPRODUCED
 from msk.repro.table1 import gather
 from msk.repro.workflow import VERDICTS, write_table
 
@@ -21,19 +21,32 @@ def verdict(found):
 
 
 # --- C1, C2, C15: support_growth.csv ---
-def growth(fraction=0.4, outside=0, kkt=1e-9):
-    """Two kinds, two scales each; the prebiharmonic one at scale 0.1 has ``fraction``, ``outside``
-    and ``kkt``; the row at scale 0.5 has the whole area (not counted by C1)."""
+def growth(fraction=0.4, b_fraction=0.3, outside=0, kkt=1e-9, small=0.01):
+    """Two kinds, two scales each: at scale ``small`` the prebiharmonic support has ``fraction`` of
+    the area, ``outside`` and ``kkt``, the biharmonic ``b_fraction``; at scale 0.5 the whole area
+    (not counted by C1)."""
     return df(kind=["prebiharmonic", "prebiharmonic", "biharmonic", "biharmonic"],
-              scale=[0.1, 0.5, 0.1, 0.5], eps=0.01, support_area_fraction=[fraction, 1.0, 0.3, 1.0],
+              scale=[small, 0.5, small, 0.5], eps=0.01,
+              support_area_fraction=[fraction, 1.0, b_fraction, 1.0],
               outside_two_ring=[outside, 0, 1, 0], lost_vertices=[0, 0, 1, 0],
               kkt_worst=[kkt, 1e-8, 1e-7, 1e-8])
 
 
-def test_c1_local_support_below_a_tenth_of_t_max():
-    found = report.c1(growth())
-    assert verdict(found) == REPRODUCED and "prebiharmonic: support at most 40% of the area" in found[1]
-    assert verdict(report.c1(growth(fraction=1.0))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED),
+    ({"small": 1 / 64, "fraction": 0.5}, REPRODUCED),     # the bound and the scale inclusive
+    ({"b_fraction": 0.6}, DIFFERENT),                     # P local, B not
+    ({"fraction": 0.9}, DIFFERENT),
+    ({"fraction": 0.99, "b_fraction": 0.7}, NOT),         # neither: not only a whole-surface support
+    ({"small": 0.02}, INCONCLUSIVE),                      # no scale at or below t_max/64
+])
+def test_c1_local_support_at_most_half_the_area_up_to_t_max_over_64(kwargs, expected):
+    found = report.c1(growth(**kwargs))
+    assert verdict(found) == expected
+    if expected != INCONCLUSIVE:
+        assert "for t <= t_max/64 (local: at most 50%)" in found[1]
+    else:
+        assert found[1] == "no scale at or below t_max/64 (smallest t_max/50)"
 
 
 def test_c2_counts_the_steps_leaving_the_two_ring_and_judges_by_p():

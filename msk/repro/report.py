@@ -30,12 +30,29 @@ EXACT, NEAR = 1e-6, 0.05
 Found = tuple[str, str, str]    # what a claim function returns: (verdict, measured text, its table)
 
 
+# C1: "small" scales and a "local" support's largest share of the surface
+LOCAL_SCALE, LOCAL_FRACTION = 1 / 64, 0.5
+
+
 def c1(growth: pd.DataFrame) -> Found:
-    """Local support, from ``support_growth.csv`` (kind, scale, support_area_fraction)."""
-    small = growth[growth.scale <= 0.1].groupby("kind").support_area_fraction.max()
-    text = "; ".join(f"{k}: support at most {f:.0%} of the area for t <= t_max/10"
-                     for k, f in small.items())
-    return (REPRODUCED if (small < 1).all() else NOT), text, "support_growth.csv"
+    """Local support, from ``support_growth.csv`` (kind, scale, support_area_fraction).
+
+    Local: at every scale up to t_max/64 (the two smallest of Table 1, a 64th of the budget at
+    which the kernel stops being local) the support covers at most half the surface, so that the kernel
+    vanishes on most of it. A global kernel (G(., y), the heat kernel, a solve that ignores the L1
+    budget) covers all of it; P_t's support grows as about 5.4 t of area (8 % of the area at
+    t_max/64), B_t's about four times faster. Both kinds local: reproduced; one: with a difference.
+    """
+    small = growth[growth.scale <= LOCAL_SCALE]
+    if small.empty:
+        return (INCONCLUSIVE, f"no scale at or below t_max/{round(1 / LOCAL_SCALE)} (smallest "
+                f"t_max/{1 / growth.scale.min():.3g})", "support_growth.csv")
+    widest = small.groupby("kind").support_area_fraction.max()
+    text = "; ".join(f"{k}: support at most {f:.0%} of the area for t <= t_max/{round(1 / LOCAL_SCALE)}"
+                     for k, f in widest.items()) + f" (local: at most {LOCAL_FRACTION:.0%})"
+    local = int((widest <= LOCAL_FRACTION).sum())
+    verdict = REPRODUCED if local == len(widest) else (DIFFERENT if local else NOT)
+    return verdict, text, "support_growth.csv"
 
 
 def c2(growth: pd.DataFrame) -> Found:
