@@ -21,15 +21,18 @@ def verdict(found):
 
 
 # --- C1, C2, C15: support_growth.csv ---
-def growth(fraction=0.4, b_fraction=0.3, outside=0, kkt=1e-9, small=0.01):
+def growth(fraction=0.4, b_fraction=0.3, outside=0, small=0.01, center=1e-12, integral=1e-14,
+           low=0.0):
     """Two kinds, two scales each: at scale ``small`` the prebiharmonic support has ``fraction`` of
-    the area, ``outside`` and ``kkt``, the biharmonic ``b_fraction``; at scale 0.5 the whole area
-    (not counted by C1)."""
+    the area and ``outside``, the biharmonic ``b_fraction``; at scale 0.5 the whole area (not
+    counted by C1). C15's values: P_t's ``center`` residual and minimum ``low``, B_t's
+    ``integral`` residual; B_t's negative values and P_t's larger KKT residual not counted."""
     return df(kind=["prebiharmonic", "prebiharmonic", "biharmonic", "biharmonic"],
               scale=[small, 0.5, small, 0.5], eps=0.01,
               support_area_fraction=[fraction, 1.0, b_fraction, 1.0],
               outside_two_ring=[outside, 0, 1, 0], lost_vertices=[0, 0, 1, 0],
-              kkt_worst=[kkt, 1e-8, 1e-7, 1e-8])
+              kkt_worst=[9e-6, 1e-8, 1e-7, 1e-8], center_residual=[center, 0, 1e-13, 0],
+              integral_residual=[0, 0, integral, 1e-15], min_value=[low, 0, -0.3, -0.2])
 
 
 @pytest.mark.parametrize(("kwargs", "expected"), [
@@ -57,10 +60,25 @@ def test_c2_counts_the_steps_leaving_the_two_ring_and_judges_by_p():
     assert verdict(report.c2(growth(outside=3))) == NOT
 
 
-def test_c15_every_kernel_within_the_certificates_tolerance():
-    found = report.c15(growth(kkt=9e-6))
-    assert verdict(found) == REPRODUCED and "over 4 kernels" in found[1]
-    assert verdict(report.c15(growth(kkt=2e-5))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED),
+    ({"center": 1e-6, "integral": 1e-6, "low": -1e-6}, REPRODUCED),       # the bound inclusive
+    ({"center": 5e-6}, DIFFERENT),          # certified (to 1e-5), not exact: f_y off by 5e-6
+    ({"integral": 2e-6}, DIFFERENT),
+    ({"low": -1e-5}, DIFFERENT),
+    ({"low": -1e-4}, NOT),                  # P_t negative beyond the tolerance
+    ({"center": 2e-5}, NOT),
+])
+def test_c15_the_constraints_on_the_values_to_1e_6(kwargs, expected):
+    found = report.c15(growth(**kwargs))
+    assert verdict(found) == expected
+    assert found[1].startswith("over 8 kernels (the 4 pairs t, t(1 + eps))")
+    assert "(worst KKT residual 9.0e-06), asked to 1e-06" in found[1]
+
+
+def test_c15_not_measured_on_a_table_without_the_values():
+    found = report.c15(growth().drop(columns=["center_residual", "min_value"]))
+    assert verdict(found) == NOT_MEASURED and "has no center_residual, min_value" in found[1]
 
 
 # --- C3, C4: limits.csv ---

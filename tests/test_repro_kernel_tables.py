@@ -82,3 +82,9 @@ def test_support_growth_of_both_kinds_pairs_each_scale(patch):
     assert list(table.kind) == ["prebiharmonic"] * 2 + ["biharmonic"] * 2
     assert np.allclose(table.scale, base * 2) and (table.eps == 0.05).all()
     assert (table.support_area_fraction < 1).all() and (table.kkt_worst <= 1e-5).all()
+    # C15 from the values: 1 at y, B_t of zero integral, P_t (nonneg form) nonnegative; B_t has
+    # negative values, P_t's integral is not a constraint (0 in the table)
+    assert (table.center_residual <= 1e-6).all()
+    b, p = table[table.kind == "biharmonic"], table[table.kind == "prebiharmonic"]
+    assert (b.integral_residual <= 1e-6).all() and (p.integral_residual == 0).all()
+    assert (p.min_value >= -1e-7).all() and (b.min_value < -1e-3).all()

@@ -1,6 +1,6 @@
 """The meshes, the cached kernels and the tables about kernels (rules in ``rules/kernels.smk``):
-the data sets (C15's inputs), the limits at t_max (C3, C4), the solvers' agreement (C7, C9) and the
-growth of the supports (C1, C2).
+the data sets, the limits at t_max (C3, C4), the solvers' agreement (C7, C9) and the growth of
+the supports with the kernels' values at y, integral and minimum (C1, C2, C15).
 
 Each ``*_main(snakemake)`` is the body of one rule's script: it only unpacks the rule's inputs,
 outputs and parameters, calls the functions here, and writes what they return.
@@ -173,7 +173,7 @@ def solver_agreement_main(snakemake) -> None:
 
 def support_growth_table(mesh: Mesh, y: int, base_scales, eps: float, solver: str,
                          kinds=KINDS) -> pd.DataFrame:
-    """Supports over a grid of scales, and their growth from t to t (1 + eps) (C1, C2).
+    """Supports over a grid of scales, and their growth from t to t (1 + eps) (C1, C2, C15).
 
     C2 says supp(P_{t+eps}) is inside the two-ring of supp(P_t) for small enough eps: each scale
     of the grid is paired with the scale (1 + eps) times larger.
@@ -194,7 +194,8 @@ def support_growth_table(mesh: Mesh, y: int, base_scales, eps: float, solver: st
         One row per (kind, base scale): t, the support (``Kernel.support``: vertices and fraction
         of the area), the vertices of the support at t (1 + eps) outside the two-ring of the
         support at t, the vertices of the support at t not in it at t (1 + eps), the solver, the
-        worst KKT residual of the two kernels.
+        worst KKT residual of the two kernels, and their values against C15 (the larger
+        |f_y - 1|, the larger |w' f| / sum w |f|, 0 for P_t; the smaller min f).
     """
     base = np.asarray(base_scales, dtype=np.float64)
     scales = np.sort(np.concatenate([base, base * (1 + eps)]))
@@ -210,7 +211,10 @@ def support_growth_table(mesh: Mesh, y: int, base_scales, eps: float, solver: st
                          "outside_two_ring": len(np.setdiff1d(grown, mesh.ring(support, 2))),
                          "lost_vertices": len(np.setdiff1d(support, grown)),
                          "solver": k.solver,
-                         "kkt_worst": max(k.certificate.worst, bigger.certificate.worst)})
+                         "kkt_worst": max(k.certificate.worst, bigger.certificate.worst),
+                         "center_residual": max(k.certificate.center, bigger.certificate.center),
+                         "integral_residual": max(k.certificate.integral, bigger.certificate.integral),
+                         "min_value": float(min(k.values.min(), bigger.values.min()))})
         log.info("%s done", kind)
     return pd.DataFrame(rows)
 

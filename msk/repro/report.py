@@ -339,11 +339,29 @@ def c14(sep: pd.DataFrame, corr: pd.DataFrame) -> Found:
 
 
 def c15(growth: pd.DataFrame) -> Found:
-    """Every kernel certified, from ``support_growth.csv`` (kkt_worst)."""
-    worst = growth.kkt_worst.max()
-    text = (f"every kernel certified: worst KKT residual {worst:.1e} over {len(growth)} kernels "
-            "(f_y = 1, integral of B_t, budget and stationarity all inside it)")
-    return (REPRODUCED if worst <= TOLERANCE else NOT), text, "support_growth.csv"
+    """B_t integrates to zero, P_t is 1 at y and nonnegative, from ``support_growth.csv`` (kind,
+    center_residual, integral_residual, min_value): the three measured on the values.
+
+    Every kernel is certified to TOLERANCE = 1e-5 or its job dies, so a bound at the tolerance could
+    not fail; these are constraints of the QPs, met to rounding by an exact solve (1e-12 and below
+    measured), so they are asked to EXACT = 1e-6: reproduced; to the certificate's tolerance only:
+    with a difference; beyond it (nonnegativity is in the certificate only through its
+    stationarity residual, in units of its amplification next to slivers): not reproduced.
+    """
+    needed = {"center_residual", "integral_residual", "min_value"}
+    if not needed <= set(growth.columns):
+        return (NOT_MEASURED, "support_growth.csv has no " + ", ".join(sorted(needed - set(growth.columns)))
+                + " (written before C15 was measured on the values)", "support_growth.csv")
+    p, b = growth[growth.kind == "prebiharmonic"], growth[growth.kind == "biharmonic"]
+    center, integral, negative = (growth.center_residual.max(), b.integral_residual.max(),
+                                  max(-p.min_value.min(), 0.0))
+    worst = max(center, integral, negative)
+    text = (f"over {2 * len(growth)} kernels (the {len(growth)} pairs t, t(1 + eps)): |f_y - 1| at most "
+            f"{center:.1e}; |integral of B_t| / integral of |B_t| at most {integral:.1e}; min P_t "
+            f"{p.min_value.min():.1e} (nonneg form); certified to {TOLERANCE:g} (worst KKT residual "
+            f"{growth.kkt_worst.max():.1e}), asked to {EXACT:g}")
+    verdict = REPRODUCED if worst <= EXACT else (DIFFERENT if worst <= TOLERANCE else NOT)
+    return verdict, text, "support_growth.csv"
 
 
 # (id, the paper's claim, its function, the tables in results/ it takes, in order)
