@@ -260,18 +260,27 @@ def test_c12_p_and_heat_forget_y_b_keeps_it():
 
 
 # --- C13: interpolation.csv ---
-def interpolation(residual=1e-15, paper_rms_high=0.05):
+def interpolation(residual=1e-15, paper_rms_high=0.05, fixed_rms_high=0.003, fixed_kernel="prebiharmonic"):
+    """The paper's P_t (t = Area/m) and a fixed-scale one (``fixed_kernel``) at m = 8 and 32."""
     methods = ["P_t, t = Area/m", "P_t, t = 0.4 Area"]
-    return df(method=methods * 2, anchors=[8, 8, 32, 32], anchor_residual=[residual, 0, 0, 0],
-              condition=[2.0, 20.0, 2.5, 30.0], rms_error=[0.2, 0.03, paper_rms_high, 0.003])
+    return df(method=methods * 2, kernel=["prebiharmonic", fixed_kernel] * 2, anchors=[8, 8, 32, 32],
+              anchor_residual=[residual, 0, 0, 0], condition=[2.0, 20.0, 2.5, 30.0],
+              rms_error=[0.2, 0.03, paper_rms_high, fixed_rms_high])
 
 
-def test_c13_anchors_attained_and_the_error_halves():
-    found = report.c13(interpolation())
-    assert verdict(found) == REPRODUCED and "cond(M) = 2 to 2.5" in found[1]
-    found = report.c13(interpolation(paper_rms_high=0.15))
-    assert verdict(found) == DIFFERENT and "stationary interpolation" in found[1]
-    assert verdict(report.c13(interpolation(residual=1e-6))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected", "says"), [
+    ({}, REPRODUCED, "cond(M) = 2 to 2.5"),
+    ({"paper_rms_high": 0.1}, REPRODUCED, "P_t, t = Area/m 0.2 -> 0.1"),             # halved
+    ({"paper_rms_high": 0.15}, DIFFERENT, "stationary interpolation"),
+    ({"residual": 1e-6}, NOT, "anchors reproduced to 1.0e-06"),
+    # interpolates the anchors but not z: the fixed-scale error must fall by sqrt(32 / 8) = 2
+    ({"fixed_rms_high": 0.016}, NOT, "P_t, t = 0.4 Area: error not down by 2x"),
+    ({"fixed_rms_high": 0.015}, REPRODUCED, "P_t, t = 0.4 Area 0.03 -> 0.015"),
+    ({"fixed_kernel": "heat"}, INCONCLUSIVE, "no fixed-scale P_t"),
+])
+def test_c13_anchors_attained_and_the_error_falls_with_m(kwargs, expected, says):
+    found = report.c13(interpolation(**kwargs))
+    assert verdict(found) == expected and says in found[1]
 
 
 # --- C14: separation.csv and correspondence_summary.csv ---

@@ -282,8 +282,17 @@ def c12(centring: pd.DataFrame) -> Found:
 
 
 def c13(interp: pd.DataFrame) -> Found:
-    """RBF interpolation, from ``interpolation.csv`` (method, the paper's first; anchors,
-    anchor_residual, condition, rms_error)."""
+    """RBF interpolation, from ``interpolation.csv`` (method, the paper's first; kernel, anchors,
+    anchor_residual, condition, rms_error).
+
+    The anchors are attained whatever the columns are (M c = g is solved for any nonsingular M), so
+    they only catch a singular M; what catches wrong kernels is the error between the anchors. At
+    a fixed scale (the QP's P_t at ``t = 0.4 Area``, say) a working interpolant of the smooth z
+    converges at least at first order in the anchor spacing h ~ m^(-1/2): its error falls by
+    sqrt(m_high / m_low) or more (tenfold per fourfold m measured); a fixed-scale P_t that does not
+    is not reproduced. The paper's t = Area/m shrinks with the spacing (stationary interpolation):
+    asked to halve its error, else a difference.
+    """
     residual = interp.anchor_residual.max()
     m_low, m_high = interp.anchors.min(), interp.anchors.max()
 
@@ -292,7 +301,9 @@ def c13(interp: pd.DataFrame) -> Found:
 
     methods = list(dict.fromkeys(interp.method))
     paper = methods[0]                                  # "P_t, t = Area/m", first by construction
+    fixed = [k for k in dict.fromkeys(interp[interp.kernel == "prebiharmonic"].method) if k != paper]
     cond = interp[interp.method == paper].condition
+    first_order = (m_low / m_high) ** 0.5
     text = (f"anchors reproduced to {residual:.1e} by every kernel; at t = Area/m cond(M) = "
             f"{cond.min():.2g} to {cond.max():.2g}; rms error against z on a sphere for m = "
             f"{m_low} -> {m_high}: " + ", ".join(f"{k} {rms(k, m_low):.3g} -> {rms(k, m_high):.3g}"
@@ -300,9 +311,12 @@ def c13(interp: pd.DataFrame) -> Found:
     # a residual of a well-conditioned m x m solve is round-off: 1e-8 leaves a wide margin
     if residual > 1e-8:
         return NOT, text, "interpolation.csv"
-    # the paper only claims the anchors are attained; an interpolant of a smooth function should
-    # also improve as anchors are added: ask the paper's t = Area/m to halve its error from the
-    # fewest to the most anchors (at a fixed scale it falls tenfold per fourfold m here)
+    if not fixed:
+        return INCONCLUSIVE, text + "; no fixed-scale P_t to measure convergence", "interpolation.csv"
+    stalled = [k for k in fixed if rms(k, m_high) > first_order * rms(k, m_low)]
+    if stalled:
+        return NOT, text + (f"; {', '.join(stalled)}: error not down by {1 / first_order:.3g}x "
+                            "(first order in the anchor spacing)"), "interpolation.csv"
     converges = rms(paper, m_high) <= 0.5 * rms(paper, m_low)
     return (REPRODUCED if converges else DIFFERENT), text + (
         "" if converges else "; at t = Area/m the error does not decrease with m (M is near the "
