@@ -150,18 +150,30 @@ def test_c8_robust_within_5_percent_with_a_difference_within_10(noise_rms, tess_
 
 
 # --- C7, C9: solver_agreement.csv ---
-def agreement(diff=1e-8, low=-1e-3):
-    """Two certified solves, one that fell back to Clarabel (its own difference not judged)."""
-    return df(solver=["clarabel", "osqp", "scs"], certified_by=["clarabel", "osqp", "clarabel"],
-              max_abs_diff_vs_clarabel=[0.0, diff, 1.0], formulation=["exact", "exact", "nonneg"],
-              kind=["prebiharmonic", "prebiharmonic", "prebiharmonic"], min_value=[low, 0.0, -1.0])
+def agreement(diff=1e-8, low=-1e-3, osqp_by="osqp"):
+    """Clarabel (the reference), OSQP certified by ``osqp_by``; SCS polished, ECOS fallen back to
+    Clarabel, MOSEK not certified (their differences not judged)."""
+    return df(solver=["clarabel", "osqp", "scs", "ecos", "mosek"],
+              certified_by=["clarabel", osqp_by, "scs+polish", "clarabel", "none"],
+              max_abs_diff_vs_clarabel=[0.0, diff, 2e-8, 1.0, np.nan],
+              formulation=["exact", "exact", "nonneg", "nonneg", "exact"],
+              kind="prebiharmonic", min_value=[low, 0.0, -1.0, -1.0, np.nan])
 
 
-def test_c7_certified_solvers_agree():
-    found = report.c7(agreement())
-    assert verdict(found) == REPRODUCED
-    assert found[1].startswith("2 certified solves by 2 solvers") and "1 solves fell back" in found[1]
-    assert verdict(report.c7(agreement(diff=1e-4))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED), ({"diff": 1e-5}, REPRODUCED), ({"diff": 2e-5}, NOT),
+    ({"osqp_by": "osqp+descent"}, INCONCLUSIVE),     # no solver but the reference certified alone
+])
+def test_c7_solvers_certified_alone_agree_with_clarabel(kwargs, expected):
+    found = report.c7(agreement(**kwargs))
+    assert verdict(found) == expected
+    assert found[1].endswith(", 1 only by a fallback solver, 1 not certified")
+    if expected == INCONCLUSIVE:
+        assert found[1].startswith("0 solves by 0 solvers") and "(descent, polish; to 2.0e-08)" in found[1]
+    else:
+        assert found[1].startswith("1 solves by 1 solvers besides Clarabel, each certified alone, ")
+        assert ("; 1 more certified after active-set steps from the solver's answer (polish; to 2.0e-08)"
+                in found[1])
 
 
 @pytest.mark.parametrize(("low", "expected"), [(-0.008, REPRODUCED), (-0.03, DIFFERENT), (-0.06, NOT)])

@@ -131,12 +131,29 @@ def c6(deform: pd.DataFrame) -> Found:
 
 
 def c7(agreement: pd.DataFrame) -> Found:
-    """Solvers agree, from ``solver_agreement.csv`` (solver, certified_by, max_abs_diff_vs_clarabel)."""
-    own = agreement[agreement.solver == agreement.certified_by]
+    """Solvers agree, from ``solver_agreement.csv`` (solver, certified_by, max_abs_diff_vs_clarabel).
+
+    Judged on the solves another solver than the reference Clarabel certified alone; a solve
+    certified after active-set steps from the solver's answer (``+polish``, ``+descent``), by a
+    fallback solver, or by none ("none") is counted, not judged. None certified alone: inconclusive.
+    """
+    how = pd.Series(["alone" if by == solver else "none" if by == "none" else
+                     "steps" if by.startswith(solver + "+") else "fallback"
+                     for solver, by in zip(agreement.solver, agreement.certified_by, strict=True)],
+                    index=agreement.index)
+    own = agreement[(how == "alone") & (agreement.solver != "clarabel")]
+    finished = agreement[how == "steps"]
     worst = own.max_abs_diff_vs_clarabel.max()
-    fell_back = agreement[agreement.solver != agreement.certified_by]
-    text = (f"{len(own)} certified solves by {own.solver.nunique()} solvers agree with Clarabel to "
-            f"{worst:.1e}; {len(fell_back)} solves fell back to Clarabel (not certified alone)")
+    steps = sorted({by.split("+", 1)[1] for by in finished.certified_by})
+    text = (f"{len(own)} solves by {own.solver.nunique()} solvers besides Clarabel, each certified alone, "
+            f"agree with Clarabel's to {worst:.1e}; {len(finished)} more certified after active-set steps "
+            "from the solver's answer"
+            + (f" ({', '.join(steps)}; to {finished.max_abs_diff_vs_clarabel.max():.1e})"
+               if len(finished) else "")
+            + f", {int((how == 'fallback').sum())} only by a fallback solver, "
+            f"{int((how == 'none').sum())} not certified")
+    if own.empty:
+        return INCONCLUSIVE, text, "solver_agreement.csv"
     return (REPRODUCED if worst <= TOLERANCE else NOT), text, "solver_agreement.csv"
 
 
