@@ -190,10 +190,12 @@ def test_c10_stretching(ratio, diff, expected):
 
 
 # --- C11: table1.csv and table1_slopes.csv ---
-def timings(power=1.2, heat_as_paper=True, cap=4.0):
+def timings(power=1.2, heat_as_paper=True, cap=4.0, load=1.0):
     """One row per call, as table1_time writes them: bunny at three sizes and a cow; kernel times
-    c |V|^power; the heat kernel 10x slower at large t by expm and at small t by the spectral sum
-    (or the reverse). The cow's whole-mesh P_t is 3 s."""
+    c |V|^power, ``load`` times that on the middle bunny (timed while the machine was busy: the
+    slope is the power's, those of the pairs of meshes are not); the heat kernel 10x slower at
+    large t by expm and at small t by the spectral sum (or the reverse). The cow's whole-mesh P_t
+    is 3 s."""
     rows = []
     for shape, n in (("bunny", 1000), ("bunny", 2000), ("bunny", 4000), ("cow", 1600)):
         mesh = {"shape": shape, "target_vertices": n, "mesh": f"{shape}{n}", "vertices": n,
@@ -203,7 +205,7 @@ def timings(power=1.2, heat_as_paper=True, cap=4.0):
         for family in ("B", "P"):
             for method in ("auto", "clarabel"):
                 for scale in (0.25, 0.00390625):
-                    seconds = 3.0 if shape == "cow" else 1e-3 * n ** power
+                    seconds = 3.0 if shape == "cow" else 1e-3 * n ** power * (load if n == 2000 else 1)
                     rows.append(mesh | {"family": family, "method": method, "scale": scale,
                                         "seconds": seconds, "cpu_seconds": seconds, "status": "ok"})
         for method, slow_t in (("expm", 0.25), ("spectral", 0.00390625)):
@@ -227,13 +229,23 @@ def test_c11_linear_time_and_the_papers_heat_pattern():
     found = report.c11(*table1_inputs())
     assert verdict(found) == REPRODUCED
     assert "whole-mesh QP (Clarabel) B 1.20, P 1.20" in found[1]
+    assert "whole-mesh QP 1.20 (95% interval 1.20 to 1.20, bootstrap over the meshes and calls" in found[1]
     assert "expm 10x slower at t = 0.25 than at t = 0.00390625 (1000 vertices)" in found[1]
     assert "3 s on cow (1600 vertices), " in found[1]
 
 
-def test_c11_heat_reversed_is_a_difference_and_quadratic_time_not_reproduced():
-    assert verdict(report.c11(*table1_inputs(heat_as_paper=False))) == DIFFERENT
-    assert verdict(report.c11(*table1_inputs(power=2.0))) == NOT
+@pytest.mark.parametrize(("power", "load", "heat_as_paper", "expected"), [
+    (1.2, 1.0, True, REPRODUCED),
+    (1.0, 1.2, True, REPRODUCED),        # pairs of meshes at 1.26 and 0.74: inside 1.5
+    (1.2, 1.0, False, DIFFERENT),        # linear, the heat pattern reversed
+    (1.45, 2.0, True, INCONCLUSIVE),     # slope 1.45, pairs at 2.45 and 0.45: across 1.5
+    (1.45, 2.0, False, INCONCLUSIVE),
+    (2.0, 1.0, True, NOT),
+    (2.0, 1.2, True, NOT),               # pairs at 2.26 and 1.74: above 1.5
+])
+def test_c11_judged_by_the_slopes_interval(power, load, heat_as_paper, expected):
+    found = report.c11(*table1_inputs(power=power, load=load, heat_as_paper=heat_as_paper))
+    assert verdict(found) == expected and f"whole-mesh QP {power:.2f} (95% interval" in found[1]
 
 
 def test_c11_a_capped_slow_end_counts_as_the_cap():

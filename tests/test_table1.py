@@ -71,6 +71,36 @@ def test_within_slope_fits_one_slope_with_an_intercept_per_group():
     assert np.isnan(within_slope([(x[:1], x[:1])]))
 
 
+def whole_mesh(table):
+    return (table.family != "heat") & table.method.isin(table1.WHOLE_MESH)
+
+
+def test_the_pooled_interval_of_a_power_law_is_its_power_and_none_below_three_meshes():
+    low, high = table1.pooled_interval(timings(power(1.5)), "bunny", table1.WHOLE_MESH)
+    assert low == pytest.approx(1.5, abs=1e-9) and high == pytest.approx(1.5, abs=1e-9)
+    assert np.isnan(table1.pooled_interval(timings(power(1.5), sizes=SIZES[:2]), "bunny",
+                                           table1.WHOLE_MESH)).all()
+
+
+def test_the_pooled_interval_draws_the_meshes_and_the_calls_of_each_cell():
+    # the 4000-vertex mesh timed under load: every call 1.5x slower
+    table = timings(power(1.5))
+    table.loc[whole_mesh(table) & (table.vertices == 4000), ["seconds", "cpu_seconds"]] *= 1.5
+    _, _, slopes = gather([table], cap=600)
+    slope = slopes.set_index("method").slope["whole-mesh QP"]
+    low, high = table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)
+    assert low < 1.5 < high and low < slope < high
+    assert (low, high) == table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)    # seeded
+    # three calls a cell at 8000 vertices, one 3x slower: the medians (and the slope) are the
+    # power's, the draws that take the slow call twice are not
+    table = timings(power(1.5))
+    big = table[whole_mesh(table) & (table.vertices == 8000)]
+    slow = big.assign(repeat=2, seconds=3 * big.seconds, cpu_seconds=3 * big.cpu_seconds)
+    table = pd.concat([table, big.assign(repeat=1), slow], ignore_index=True)
+    low, high = table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)
+    assert low == pytest.approx(1.5, abs=1e-9) and high > 1.6
+
+
 def test_the_papers_row_of_a_mesh_is_within_ten_percent():
     assert table1.paper_row(2100) == 0 and table1.paper_row(27000) == 4
     assert table1.paper_row(3000) is None and table1.paper_row(60000) is None

@@ -221,8 +221,11 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     pool = slopes[slopes.scale == "pooled"].set_index("method")
     # "about linear": the slope of the whole-mesh QP (the paper's method), pooled over B, P and
     # every scale (steadier than one series on a shared machine). The paper's own table gives
-    # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2)
-    linear = pool.slope["whole-mesh QP"] <= 1.5
+    # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2).
+    # Judged by its 95 % bootstrap interval (over the meshes and each cell's calls: one run's
+    # slope moved from 1.47 to 1.71 between runs): inside 1.5 linear, above it not, across it
+    # (or no interval: fewer than 3 meshes) inconclusive
+    low, high = table1.pooled_interval(timings, first, table1.WHOLE_MESH)
     largest = mine.vertices.max()
     heat = mine[mine.family == "heat"]
     ts = sorted(heat.scale.unique())
@@ -247,7 +250,8 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     text = (f"slope of log max-over-t time against log |V| ({first}, {int(mine.vertices.min())} to "
             f"{int(largest)} vertices): whole-mesh QP (Clarabel) B {whole[0]:.2f}, P {whole[1]:.2f}; "
             f"msk auto B {auto[0]:.2f}, P {auto[1]:.2f}. Pooled over B, P and t: whole-mesh QP "
-            f"{pool.slope['whole-mesh QP']:.2f}, auto {pool.slope['auto']:.2f}, paper "
+            f"{pool.slope['whole-mesh QP']:.2f} (95% interval {low:.2f} to {high:.2f}, bootstrap over "
+            f"the meshes and calls; linear: at most 1.5), auto {pool.slope['auto']:.2f}, paper "
             f"{pool.paper_slope['whole-mesh QP']:.2f}. Heat: expm {expm_bound}{expm:.3g}x slower at "
             f"t = {ts[-1]:g} than at t = {ts[0]:g} ({expm_n} vertices), spectral sum "
             f"{spectral_bound}{spectral:.3g}x slower at t = {ts[0]:g} than at {ts[-1]:g} "
@@ -265,8 +269,10 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
             b = near.iloc[(near.vertices - o.vertices).abs().argmin()]
             text += (f". Whole-mesh P_t at t_max/{round(1 / o.scale)}: {o.seconds:.3g} s on {o['shape']} "
                      f"({int(o.vertices)} vertices), {b.seconds:.3g} s on {first} ({int(b.vertices)})")
-    if not linear:
+    if low > 1.5:
         return NOT, text, "table1.md"
+    if not high <= 1.5:
+        return INCONCLUSIVE, text, "table1.md"
     return (REPRODUCED if heat_as_paper else DIFFERENT), text, "table1.md"
 
 

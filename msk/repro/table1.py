@@ -32,6 +32,7 @@ scales) and the plot ``table1_loglog.png``.
 from __future__ import annotations
 
 import logging
+import statistics
 import time
 from pathlib import Path
 
@@ -48,6 +49,7 @@ from msk.spectral import heat_kernel
 log = logging.getLogger(__name__)
 
 SOLVERS = ["auto", "clarabel", "cvxpy:CLARABEL"]    # the kernel solvers timed (auto: msk's local)
+WHOLE_MESH = ["clarabel", "cvxpy:CLARABEL"]         # the whole-mesh QP (the paper's method)
 
 
 def kernel_call(mesh, y, kind, scale, solver, t_max):
@@ -340,7 +342,7 @@ def pooled(cell: pd.DataFrame, shape: str) -> pd.DataFrame:
     paper = within_slope([(PAPER_VERTICES, [PAPER[f][i][j] for i in range(len(PAPER_VERTICES))])
                           for f in ("B", "P") for j in range(4)])
     rows = []
-    for name, methods in (("whole-mesh QP", ["clarabel", "cvxpy:CLARABEL"]), ("auto", ["auto"])):
+    for name, methods in (("whole-mesh QP", WHOLE_MESH), ("auto", ["auto"])):
         part = mine[mine.method.isin(methods)]
         groups = [(g.vertices, g.median_seconds) for _, g in part.groupby(["family", "method", "scale"])
                   if len(g) >= 2]
@@ -351,6 +353,43 @@ def pooled(cell: pd.DataFrame, shape: str) -> pd.DataFrame:
                      "slope": within_slope(groups) if part.vertices.nunique() >= 3 else np.nan,
                      "paper_slope": paper, "paper_meshes": len(PAPER_VERTICES)})
     return pd.DataFrame(rows)
+
+
+def pooled_interval(table: pd.DataFrame, shape: str, methods, *, level: float = 0.95,
+                    draws: int = 2000, seed: int = 0) -> tuple[float, float]:
+    """Bootstrap interval of :func:`pooled`'s slope of ``methods`` (B and P, every scale) over
+    ``shape``'s meshes, from the timed calls ``table`` (table1.csv).
+
+    Each draw takes the meshes with replacement (a mesh's calls share its shape and the machine's
+    load while it was timed: the mesh is what varies between runs) and, in each of its cells, the
+    finished calls (repeats and centres) with replacement, their median; its slope is
+    :func:`within_slope` over the series. Draws of one distinct mesh have no slope and are left
+    out. Returns the central ``level`` of the draws' slopes; NaN with fewer than 3 meshes.
+    """
+    cell = cells(table)
+    keep = cell[(cell["shape"] == shape) & ~cell.capped & (cell.calls > 0) & (cell.family != "heat")
+                & cell.method.isin(methods)]
+    calls = table[table.cpu_seconds.notna()].groupby(["mesh", "family", "method", "scale"]).cpu_seconds
+    series = [{c.mesh: (c.vertices, calls.get_group((c.mesh, *key)).to_numpy()) for c in g.itertuples()}
+              for key, g in keep.groupby(["family", "method", "scale"]) if len(g) >= 2]
+    meshes = sorted(keep.mesh.unique())
+    if len(meshes) < 3:
+        return np.nan, np.nan
+    rng = np.random.default_rng(seed)
+    found = []
+    for _ in range(draws):
+        pick = rng.choice(meshes, len(meshes))
+        if len(set(pick)) < 2:
+            continue
+        groups = []
+        for one in series:
+            drawn = [(n, statistics.median(seconds[rng.integers(0, len(seconds), len(seconds))].tolist()))
+                     for n, seconds in (one[m] for m in pick if m in one)]
+            if drawn:
+                groups.append(tuple(zip(*drawn, strict=True)))
+        found.append(within_slope(groups))
+    low, high = np.percentile(found, [50 * (1 - level), 50 * (1 + level)])
+    return float(low), float(high)
 
 
 def plot(cell: pd.DataFrame, cap: float, path) -> None:
