@@ -52,12 +52,13 @@ def test_c1_local_support_at_most_half_the_area_up_to_t_max_over_64(kwargs, expe
         assert found[1] == "no scale at or below t_max/64 (smallest t_max/50)"
 
 
-def test_c2_counts_the_steps_leaving_the_two_ring_and_judges_by_p():
-    found = report.c2(growth())
+@pytest.mark.parametrize(("outside", "expected"), [(0, REPRODUCED), (3, NOT)])
+def test_c2_counts_the_steps_leaving_the_two_ring_and_judges_by_p(outside, expected):
+    found = report.c2(growth(outside=outside))
     # B leaving the two-ring is not the claim (P's support grows through two-rings)
-    assert verdict(found) == REPRODUCED
+    assert verdict(found) == expected
     assert "biharmonic: from t to t(1 + 0.01), 1 of 2 steps leave the two-ring (1 drop a vertex)" in found[1]
-    assert verdict(report.c2(growth(outside=3))) == NOT
+    assert f"prebiharmonic: from t to t(1 + 0.01), {int(outside > 0)} of 2 steps" in found[1]
 
 
 @pytest.mark.parametrize(("kwargs", "expected"), [
@@ -82,23 +83,29 @@ def test_c15_not_measured_on_a_table_without_the_values():
 
 
 # --- C3, C4: limits.csv ---
-def limits(above, at, other=1.0):
-    """P's deviations ``above`` (t = 1.05 t_max) and ``at`` (t = t_max); B's both ``other``."""
+def limits(p_above, p_at, b_above, b_at):
+    """The deviations from the limit just above t_max (t = 1.05 t_max) and at it, of P and of B."""
     return df(kind=["prebiharmonic", "prebiharmonic", "biharmonic", "biharmonic"], scale=[1.0, 1.05] * 2,
-              max_abs_deviation=[at, above, other, other])
+              max_abs_deviation=[p_at, p_above, b_at, b_above])
 
 
-def test_c3_limit_beyond_t_max_exact_and_at_it():
-    assert verdict(report.c3(limits(1e-12, 4e-6))) == REPRODUCED    # B's large deviation not looked at
-    assert verdict(report.c3(limits(1e-12, 1e-3))) == DIFFERENT     # degenerate at t_max only
-    assert verdict(report.c3(limits(1e-3, 1e-12))) == NOT
+@pytest.mark.parametrize(("above", "at", "expected"), [
+    (1e-12, 4e-6, REPRODUCED), (1e-5, 1e-5, REPRODUCED),        # the tolerance inclusive
+    (1e-12, 1e-3, DIFFERENT),                                   # degenerate at t_max only
+    (1e-3, 1e-12, NOT), (2e-5, 1e-12, NOT),
+])
+def test_c3_limit_beyond_t_max_exact_and_at_it(above, at, expected):
+    found = report.c3(limits(above, at, 1.0, 1.0))              # B's large deviations not looked at
+    assert verdict(found) == expected and found[1].startswith(f"max |QP - limit| = {above:.1e} just above")
 
 
-def test_c4_is_the_biharmonic_rows_with_the_papers_figure():
-    swapped = limits(1.0, 1.0, other=1e-9)
-    found = report.c4(swapped)
-    assert verdict(found) == REPRODUCED and found[1].endswith("paper: 4e-07")
-    assert verdict(report.c4(limits(1e-12, 1e-12, other=1e-4))) == NOT
+@pytest.mark.parametrize(("above", "at", "expected"), [
+    (1e-9, 1e-9, REPRODUCED), (1e-9, 3e-3, DIFFERENT), (1e-4, 1e-12, NOT),
+])
+def test_c4_is_the_biharmonic_rows_with_the_papers_figure(above, at, expected):
+    found = report.c4(limits(1.0, 1.0, above, at))              # P's large deviations not looked at
+    assert verdict(found) == expected and found[1].endswith(f"{at:.1e} at t = t_max exactly (degenerate QP); "
+                                                            "paper: 4e-07")
 
 
 # --- C5, C6, C8: robustness tables ---
@@ -109,14 +116,19 @@ def partial(exact_max=1e-9, cut_rms=0.01, cut_outside=0.005):
               max_abs=[exact_max, 0.02, 0.4], rms_support=[0.0, cut_rms, 0.2])
 
 
-def test_c5_partial_models():
-    found = report.c5(partial())
-    assert verdict(found) == REPRODUCED and "30.0% to 30.0% of it outside" in found[1]
-    assert verdict(report.c5(partial(cut_rms=0.08))) == DIFFERENT
-    assert verdict(report.c5(partial(exact_max=1e-4))) == NOT
-    # 2 % of the support off the remeshed cut: no remeshed kernel holds its support
-    found = report.c5(partial(cut_outside=0.02))
-    assert verdict(found) == NOT and "(no kernel with its support inside a part)" in found[1]
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED),
+    ({"cut_rms": 0.08}, DIFFERENT),
+    ({"exact_max": 1e-4}, NOT),
+    ({"cut_outside": 0.02}, NOT),      # 2 % of the support off the remeshed cut: none holds its support
+])
+def test_c5_partial_models(kwargs, expected):
+    found = report.c5(partial(**kwargs))
+    assert verdict(found) == expected
+    if "cut_outside" in kwargs:
+        assert found[1].endswith("(no kernel with its support inside a part)")
+    else:
+        assert "(30.0% to 30.0% of it outside)" in found[1]
 
 
 def deformation(control=1e-10, bent_rms=0.01):
@@ -124,11 +136,15 @@ def deformation(control=1e-10, bent_rms=0.01):
               rms_support=[0.0, 0.0, bent_rms, bent_rms / 2], edge_distortion_p95=[0, 0, 0.04, 0.04])
 
 
-def test_c6_isometries():
-    found = report.c6(deformation())
-    assert verdict(found) == REPRODUCED and "bent (edge change p95 4.0%) RMS on the support 0.010" in found[1]
-    assert verdict(report.c6(deformation(bent_rms=0.09))) == DIFFERENT
-    assert verdict(report.c6(deformation(control=1e-5))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED), ({"bent_rms": 0.05}, REPRODUCED), ({"bent_rms": 0.09}, DIFFERENT),
+    ({"control": 1e-5}, NOT), ({"control": 1e-5, "bent_rms": 0.001}, NOT),
+])
+def test_c6_isometries(kwargs, expected):
+    found = report.c6(deformation(**kwargs))
+    rms = kwargs.get("bent_rms", 0.01)
+    assert verdict(found) == expected
+    assert f"bent (edge change p95 4.0%) RMS on the support {rms:.3f}" in found[1]
 
 
 def noise_and_tessellation(noise_rms, tess_rms):
@@ -274,13 +290,17 @@ def centring(p_drift=0.5, heat_drift=0.5, b_drift=0.05, b_circularity=0.01):
     return pd.DataFrame(rows)
 
 
-def test_c12_p_and_heat_forget_y_b_keeps_it():
-    found = report.c12(centring())
-    assert verdict(found) == REPRODUCED and "isoline at 0.75 max" in found[1]
-    assert verdict(report.c12(centring(b_drift=0.5))) == DIFFERENT             # all forget y
-    assert verdict(report.c12(centring(b_circularity=0.08))) == DIFFERENT      # B's isoline not round
-    assert verdict(report.c12(centring(p_drift=0.0, heat_drift=0.0))) == DIFFERENT   # all keep y
-    assert verdict(report.c12(centring(p_drift=0.0, b_drift=0.5))) == NOT
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED),
+    ({"b_drift": 0.5}, DIFFERENT),                      # all forget y
+    ({"b_circularity": 0.08}, DIFFERENT),               # B's isoline not round
+    ({"p_drift": 0.0, "heat_drift": 0.0}, DIFFERENT),   # all keep y
+    ({"p_drift": 0.0, "b_drift": 0.5}, NOT),
+])
+def test_c12_p_and_heat_forget_y_b_keeps_it(kwargs, expected):
+    found = report.c12(centring(**kwargs))
+    assert verdict(found) == expected and "isoline at 0.75 max" in found[1]
+    assert f"B {kwargs.get('b_drift', 0.05):.2f}; of the half-maximum centroid" in found[1]
 
 
 # --- C13: interpolation.csv ---
@@ -317,13 +337,17 @@ def descriptors(b_distance=0.01, b_error=0.01):
     return sep, corr
 
 
-def test_c14_distinguishes_and_dense():
-    found = report.c14(*descriptors())
+@pytest.mark.parametrize(("kwargs", "expected"), [
+    ({}, REPRODUCED),
+    ({"b_error": 0.1}, DIFFERENT),                      # not dense
+    ({"b_distance": 0.001}, DIFFERENT),                 # closer than heat's
+    ({"b_distance": 0.001, "b_error": 0.1}, NOT),
+])
+def test_c14_distinguishes_and_dense(kwargs, expected):
+    found = report.c14(*descriptors(**kwargs))
     # the 3-landmark row (worse) is not the claim: two landmarks are
-    assert verdict(found) == REPRODUCED and "B: worst group 0.010, 95% within 0.25" in found[1]
-    assert verdict(report.c14(*descriptors(b_error=0.1))) == DIFFERENT        # not dense
-    assert verdict(report.c14(*descriptors(b_distance=0.001))) == DIFFERENT   # closer than heat's
-    assert verdict(report.c14(*descriptors(b_distance=0.001, b_error=0.1))) == NOT
+    assert verdict(found) == expected
+    assert f"B: worst group {kwargs.get('b_error', 0.01):.3f}, 95% within 0.25" in found[1]
 
 
 # --- the report of a results folder ---
