@@ -26,7 +26,8 @@ paper's layout: one row per mesh, for each t the median seconds of each method a
 figure beside them; then the speed-up of ``auto`` over the whole-mesh QP), ``table1_slopes.csv`` /
 ``.md`` (least-squares slope of log seconds against log |V| over the first shape's meshes, ours
 and the paper's; per method and scale, of the maximum over the scales, and pooled over kinds and
-scales) and the plot ``table1_loglog.png``.
+scales) and the plot ``table1_loglog.png``. Claim C11 is judged by :func:`pooled_interval`, a bootstrap
+interval of the pooled slope over the meshes and the calls of each cell.
 """
 
 from __future__ import annotations
