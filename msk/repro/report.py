@@ -38,10 +38,11 @@ def c1(growth: pd.DataFrame) -> Found:
     """Local support, from ``support_growth.csv`` (kind, scale, support_area_fraction).
 
     Local: at every scale up to t_max/64 (the two smallest of Table 1, a 64th of the budget at
-    which the kernel stops being local) the support covers at most half the surface, so that the kernel
-    vanishes on most of it. A global kernel (G(., y), the heat kernel, a solve that ignores the L1
-    budget) covers all of it; P_t's support grows as about 5.4 t of area (8 % of the area at
-    t_max/64), B_t's about four times faster. Both kinds local: reproduced; one: with a difference.
+    which the kernel stops being local) the support covers at most half the surface, so that the
+    kernel vanishes on most of it. A global kernel (G(., y), the heat kernel, a solve that ignores
+    the L1 budget) covers all of it; on the cow at t_max/64, P_t's covers 8 % (about 5.4 t of
+    area) and B_t's 29 %. Both kinds local: reproduced; one: with a difference; no scale that
+    small in the table: inconclusive.
     """
     small = growth[growth.scale <= LOCAL_SCALE]
     if small.empty:
@@ -222,9 +223,9 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     # "about linear": the slope of the whole-mesh QP (the paper's method), pooled over B, P and
     # every scale (steadier than one series on a shared machine). The paper's own table gives
     # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2).
-    # Judged by its 95 % bootstrap interval (over the meshes and each cell's calls: one run's
-    # slope moved from 1.47 to 1.71 between runs): inside 1.5 linear, above it not, across it
-    # (or no interval: fewer than 3 meshes) inconclusive
+    # Judged by its 95 % bootstrap interval over the meshes and each cell's calls (two default
+    # runs measured 1.47 and 1.71): inside 1.5 linear, above it not, across it (or no interval:
+    # fewer than 3 meshes) inconclusive
     low, high = table1.pooled_interval(timings, first, table1.WHOLE_MESH)
     largest = mine.vertices.max()
     heat = mine[mine.family == "heat"]

@@ -144,8 +144,8 @@ def provenance_main(snakemake) -> None:
     log.info("commit %s", record["commit"])
 
 
-# best first: "inconclusive" is a measurement that cannot tell the verdicts on either side of its
-# threshold apart (C11's slope interval straddling it), better than a measured failure
+# best first: "inconclusive" is a table that cannot tell the verdicts on either side of a threshold
+# apart (e.g. C11's slope interval across it), better than a measured failure
 VERDICTS = ("reproduced", "reproduced with a difference", "inconclusive", "not reproduced",
             "not measured")
 
