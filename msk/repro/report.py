@@ -19,7 +19,7 @@ from msk.io import atomic_path
 from msk.repro import table1
 from msk.repro.workflow import VERDICTS, pipe_table, start_log, verdict_regressions, write_table
 
-REPRODUCED, DIFFERENT, NOT, NOT_MEASURED = VERDICTS
+REPRODUCED, DIFFERENT, INCONCLUSIVE, NOT, NOT_MEASURED = VERDICTS
 
 # "exact" is the precision the kernels are certified to (KKT residual TOLERANCE = 1e-5, values to
 # about 1e-6); "near" and "robust" are an RMS difference on the union of the two supports of at most
@@ -30,12 +30,30 @@ EXACT, NEAR = 1e-6, 0.05
 Found = tuple[str, str, str]    # what a claim function returns: (verdict, measured text, its table)
 
 
+# C1: "small" scales and a "local" support's largest share of the surface
+LOCAL_SCALE, LOCAL_FRACTION = 1 / 64, 0.5
+
+
 def c1(growth: pd.DataFrame) -> Found:
-    """Local support, from ``support_growth.csv`` (kind, scale, support_area_fraction)."""
-    small = growth[growth.scale <= 0.1].groupby("kind").support_area_fraction.max()
-    text = "; ".join(f"{k}: support at most {f:.0%} of the area for t <= t_max/10"
-                     for k, f in small.items())
-    return (REPRODUCED if (small < 1).all() else NOT), text, "support_growth.csv"
+    """Local support, from ``support_growth.csv`` (kind, scale, support_area_fraction).
+
+    Local: at every scale up to t_max/64 (the two smallest of Table 1, a 64th of the budget at
+    which the kernel stops being local) the support covers at most half the surface, so that the
+    kernel vanishes on most of it. A global kernel (G(., y), the heat kernel, a solve that ignores
+    the L1 budget) covers all of it; on the cow at t_max/64, P_t's covers 8 % (about 5.4 t of
+    area) and B_t's 29 %. Both kinds local: reproduced; one: with a difference; no scale that
+    small in the table: inconclusive.
+    """
+    small = growth[growth.scale <= LOCAL_SCALE]
+    if small.empty:
+        return (INCONCLUSIVE, f"no scale at or below t_max/{round(1 / LOCAL_SCALE)} (smallest "
+                f"t_max/{1 / growth.scale.min():.3g})", "support_growth.csv")
+    widest = small.groupby("kind").support_area_fraction.max()
+    text = "; ".join(f"{k}: support at most {f:.0%} of the area for t <= t_max/{round(1 / LOCAL_SCALE)}"
+                     for k, f in widest.items()) + f" (local: at most {LOCAL_FRACTION:.0%})"
+    local = int((widest <= LOCAL_FRACTION).sum())
+    verdict = REPRODUCED if local == len(widest) else (DIFFERENT if local else NOT)
+    return verdict, text, "support_growth.csv"
 
 
 def c2(growth: pd.DataFrame) -> Found:
@@ -114,12 +132,29 @@ def c6(deform: pd.DataFrame) -> Found:
 
 
 def c7(agreement: pd.DataFrame) -> Found:
-    """Solvers agree, from ``solver_agreement.csv`` (solver, certified_by, max_abs_diff_vs_clarabel)."""
-    own = agreement[agreement.solver == agreement.certified_by]
+    """Solvers agree, from ``solver_agreement.csv`` (solver, certified_by, max_abs_diff_vs_clarabel).
+
+    Judged on the solves another solver than the reference Clarabel certified alone; a solve
+    certified after active-set steps from the solver's answer (``+polish``, ``+descent``), by a
+    fallback solver, or by none ("none") is counted, not judged. None certified alone: inconclusive.
+    """
+    how = pd.Series(["alone" if by == solver else "none" if by == "none" else
+                     "steps" if by.startswith(solver + "+") else "fallback"
+                     for solver, by in zip(agreement.solver, agreement.certified_by, strict=True)],
+                    index=agreement.index)
+    own = agreement[(how == "alone") & (agreement.solver != "clarabel")]
+    finished = agreement[how == "steps"]
     worst = own.max_abs_diff_vs_clarabel.max()
-    fell_back = agreement[agreement.solver != agreement.certified_by]
-    text = (f"{len(own)} certified solves by {own.solver.nunique()} solvers agree with Clarabel to "
-            f"{worst:.1e}; {len(fell_back)} solves fell back to Clarabel (not certified alone)")
+    steps = sorted({by.split("+", 1)[1] for by in finished.certified_by})
+    text = (f"{len(own)} solves by {own.solver.nunique()} solvers besides Clarabel, each certified alone, "
+            f"agree with Clarabel's to {worst:.1e}; {len(finished)} more certified after active-set steps "
+            "from the solver's answer"
+            + (f" ({', '.join(steps)}; to {finished.max_abs_diff_vs_clarabel.max():.1e})"
+               if len(finished) else "")
+            + f", {int((how == 'fallback').sum())} only by a fallback solver, "
+            f"{int((how == 'none').sum())} not certified")
+    if own.empty:
+        return INCONCLUSIVE, text, "solver_agreement.csv"
     return (REPRODUCED if worst <= TOLERANCE else NOT), text, "solver_agreement.csv"
 
 
@@ -187,8 +222,11 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     pool = slopes[slopes.scale == "pooled"].set_index("method")
     # "about linear": the slope of the whole-mesh QP (the paper's method), pooled over B, P and
     # every scale (steadier than one series on a shared machine). The paper's own table gives
-    # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2)
-    linear = pool.slope["whole-mesh QP"] <= 1.5
+    # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2).
+    # Judged by its 95 % bootstrap interval over the meshes and each cell's calls (two default
+    # runs measured 1.47 and 1.71): inside 1.5 linear, above it not, across it (or no interval:
+    # fewer than 3 meshes) inconclusive
+    low, high = table1.pooled_interval(timings, first, table1.WHOLE_MESH)
     largest = mine.vertices.max()
     heat = mine[mine.family == "heat"]
     ts = sorted(heat.scale.unique())
@@ -213,7 +251,8 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     text = (f"slope of log max-over-t time against log |V| ({first}, {int(mine.vertices.min())} to "
             f"{int(largest)} vertices): whole-mesh QP (Clarabel) B {whole[0]:.2f}, P {whole[1]:.2f}; "
             f"msk auto B {auto[0]:.2f}, P {auto[1]:.2f}. Pooled over B, P and t: whole-mesh QP "
-            f"{pool.slope['whole-mesh QP']:.2f}, auto {pool.slope['auto']:.2f}, paper "
+            f"{pool.slope['whole-mesh QP']:.2f} (95% interval {low:.2f} to {high:.2f}, bootstrap over "
+            f"the meshes and calls; linear: at most 1.5), auto {pool.slope['auto']:.2f}, paper "
             f"{pool.paper_slope['whole-mesh QP']:.2f}. Heat: expm {expm_bound}{expm:.3g}x slower at "
             f"t = {ts[-1]:g} than at t = {ts[0]:g} ({expm_n} vertices), spectral sum "
             f"{spectral_bound}{spectral:.3g}x slower at t = {ts[0]:g} than at {ts[-1]:g} "
@@ -231,8 +270,10 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
             b = near.iloc[(near.vertices - o.vertices).abs().argmin()]
             text += (f". Whole-mesh P_t at t_max/{round(1 / o.scale)}: {o.seconds:.3g} s on {o['shape']} "
                      f"({int(o.vertices)} vertices), {b.seconds:.3g} s on {first} ({int(b.vertices)})")
-    if not linear:
+    if low > 1.5:
         return NOT, text, "table1.md"
+    if not high <= 1.5:
+        return INCONCLUSIVE, text, "table1.md"
     return (REPRODUCED if heat_as_paper else DIFFERENT), text, "table1.md"
 
 
@@ -265,8 +306,17 @@ def c12(centring: pd.DataFrame) -> Found:
 
 
 def c13(interp: pd.DataFrame) -> Found:
-    """RBF interpolation, from ``interpolation.csv`` (method, the paper's first; anchors,
-    anchor_residual, condition, rms_error)."""
+    """RBF interpolation, from ``interpolation.csv`` (method, the paper's first; kernel, anchors,
+    anchor_residual, condition, rms_error).
+
+    The anchors are attained whatever the columns are (M c = g is solved for any nonsingular M), so
+    they only catch a singular M; what catches wrong kernels is the error between the anchors. At
+    a fixed scale (the QP's P_t at ``t = 0.4 Area``, say) a working interpolant of the smooth z
+    converges at least at first order in the anchor spacing h ~ m^(-1/2): its error falls by
+    sqrt(m_high / m_low) or more (tenfold per fourfold m measured); a fixed-scale P_t that does not
+    is not reproduced. The paper's t = Area/m shrinks with the spacing (stationary interpolation):
+    asked to halve its error, else a difference.
+    """
     residual = interp.anchor_residual.max()
     m_low, m_high = interp.anchors.min(), interp.anchors.max()
 
@@ -275,7 +325,9 @@ def c13(interp: pd.DataFrame) -> Found:
 
     methods = list(dict.fromkeys(interp.method))
     paper = methods[0]                                  # "P_t, t = Area/m", first by construction
+    fixed = [k for k in dict.fromkeys(interp[interp.kernel == "prebiharmonic"].method) if k != paper]
     cond = interp[interp.method == paper].condition
+    first_order = (m_low / m_high) ** 0.5
     text = (f"anchors reproduced to {residual:.1e} by every kernel; at t = Area/m cond(M) = "
             f"{cond.min():.2g} to {cond.max():.2g}; rms error against z on a sphere for m = "
             f"{m_low} -> {m_high}: " + ", ".join(f"{k} {rms(k, m_low):.3g} -> {rms(k, m_high):.3g}"
@@ -283,9 +335,12 @@ def c13(interp: pd.DataFrame) -> Found:
     # a residual of a well-conditioned m x m solve is round-off: 1e-8 leaves a wide margin
     if residual > 1e-8:
         return NOT, text, "interpolation.csv"
-    # the paper only claims the anchors are attained; an interpolant of a smooth function should
-    # also improve as anchors are added: ask the paper's t = Area/m to halve its error from the
-    # fewest to the most anchors (at a fixed scale it falls tenfold per fourfold m here)
+    if not fixed:
+        return INCONCLUSIVE, text + "; no fixed-scale P_t to measure convergence", "interpolation.csv"
+    stalled = [k for k in fixed if rms(k, m_high) > first_order * rms(k, m_low)]
+    if stalled:
+        return NOT, text + (f"; {', '.join(stalled)}: error not down by {1 / first_order:.3g}x "
+                            "(first order in the anchor spacing)"), "interpolation.csv"
     converges = rms(paper, m_high) <= 0.5 * rms(paper, m_low)
     return (REPRODUCED if converges else DIFFERENT), text + (
         "" if converges else "; at t = Area/m the error does not decrease with m (M is near the "
@@ -322,11 +377,29 @@ def c14(sep: pd.DataFrame, corr: pd.DataFrame) -> Found:
 
 
 def c15(growth: pd.DataFrame) -> Found:
-    """Every kernel certified, from ``support_growth.csv`` (kkt_worst)."""
-    worst = growth.kkt_worst.max()
-    text = (f"every kernel certified: worst KKT residual {worst:.1e} over {len(growth)} kernels "
-            "(f_y = 1, integral of B_t, budget and stationarity all inside it)")
-    return (REPRODUCED if worst <= TOLERANCE else NOT), text, "support_growth.csv"
+    """B_t integrates to zero, P_t is 1 at y and nonnegative, from ``support_growth.csv`` (kind,
+    center_residual, integral_residual, min_value): the three measured on the values.
+
+    Every kernel is certified to TOLERANCE = 1e-5 or its job dies, so a bound at the tolerance could
+    not fail; these are constraints of the QPs, met to rounding by an exact solve (1e-12 and below
+    measured), so they are asked to EXACT = 1e-6: reproduced; to the certificate's tolerance only:
+    with a difference; beyond it (nonnegativity is in the certificate only through its
+    stationarity residual, in units of its amplification next to slivers): not reproduced.
+    """
+    needed = {"center_residual", "integral_residual", "min_value"}
+    if not needed <= set(growth.columns):
+        return (NOT_MEASURED, "support_growth.csv has no " + ", ".join(sorted(needed - set(growth.columns)))
+                + " (written before C15 was measured on the values)", "support_growth.csv")
+    p, b = growth[growth.kind == "prebiharmonic"], growth[growth.kind == "biharmonic"]
+    center, integral, negative = (growth.center_residual.max(), b.integral_residual.max(),
+                                  max(-p.min_value.min(), 0.0))
+    worst = max(center, integral, negative)
+    text = (f"over {2 * len(growth)} kernels (the {len(growth)} pairs t, t(1 + eps)): |f_y - 1| at most "
+            f"{center:.1e}; |integral of B_t| / integral of |B_t| at most {integral:.1e}; min P_t "
+            f"{p.min_value.min():.1e} (nonneg form); certified to {TOLERANCE:g} (worst KKT residual "
+            f"{growth.kkt_worst.max():.1e}), asked to {EXACT:g}")
+    verdict = REPRODUCED if worst <= EXACT else (DIFFERENT if worst <= TOLERANCE else NOT)
+    return verdict, text, "support_growth.csv"
 
 
 # (id, the paper's claim, its function, the tables in results/ it takes, in order)
