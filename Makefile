@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke report-check paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
+.PHONY: reproduce test smoke report-check provenance-check paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
 
 $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
@@ -33,6 +33,11 @@ smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folde
 # The smoke run's page (work/smoke/results/index.html) in headless Chromium: fails if it is missing.
 report-check: $(VENV)/.installed  ## the browser test of the reader's page of the last smoke run
 	MSK_REPORT=work/smoke/results/index.html $(BIN)/python -m pytest -q tests/test_report_page.py
+
+# The committed results against the code now (msk/repro/manifest.py): fails naming each table or
+# figure whose file or code changed since the rule that wrote it ran, unless its folder holds STALE.md.
+provenance-check: $(VENV)/.installed  ## committed results/ (and results/paper/) made by the code now, or declared stale
+	$(BIN)/python -m msk.repro.manifest results/manifest.csv results/paper/manifest.csv
 
 report: $(VENV)/.installed      ## Snakemake's HTML report (provenance, rule graph, runtimes) of the last default run
 	$(BIN)/snakemake --report results/report.html

@@ -75,6 +75,7 @@ rule html_report:
         claims=f"{RESULTS}/claims.csv",
         report=f"{RESULTS}/report.md",
         provenance=f"{RESULTS}/provenance.json",
+        manifest=f"{RESULTS}/manifest.csv",
         captions=glob.glob(os.path.join(workflow.basedir, "report", "*.rst")),
     output:
         page=f"{RESULTS}/index.html",
@@ -91,14 +92,17 @@ rule html_report:
 
 
 rule provenance:
-    """Commit, config, date, machine and package versions, beside the outputs."""
+    """Commit, config, date, machine and package versions, beside the outputs; and the manifest,
+    each table and figure with the rule, commit and code that wrote it (msk/repro/manifest.py)."""
     input:
         PRODUCTS,
     output:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",
+        manifest=f"{RESULTS}/manifest.csv",
     params:
         config=config,
+        previous=f"{WORK}/manifest.csv",
     log:
         f"{LOGS}/provenance.log",
     conda:

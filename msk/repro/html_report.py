@@ -24,6 +24,7 @@ from markdown_it import MarkdownIt
 from markupsafe import Markup
 
 from msk.io import atomic_path
+from msk.repro.manifest import STALE
 from msk.repro.workflow import VERDICTS, start_log
 
 # (anchor, title, claims, figures as (file pattern in the figures folder, caption in report/, fixed
@@ -177,6 +178,9 @@ th { background: #f3f3f3; }
 .v-not-reproduced { background: #f6c4c4; } .v-not-measured { background: #e4e4e4; }
 figure { margin: 1.2em 0; } img { max-width: 100%; height: auto; display: block; }
 figcaption { font-size: 14px; max-width: 75em; } figcaption .source { color: #666; }
+.made { color: #777; font-size: 12px; font-family: system-ui, sans-serif; }
+figcaption .made { display: block; }
+.stale { background: #fde9c9; padding: 0.2em 1em; margin: 0.5em 0; }
 .table { margin: 1em 0; } .scroll { overflow: auto; max-height: 40em; max-width: 100%; }
 .table h4 { margin: 0.3em 0; font-weight: normal; font-family: monospace; }
 </style></head>
@@ -185,7 +189,9 @@ figcaption { font-size: 14px; max-width: 75em; } figcaption .source { color: #66
 <p class="lead">Each claim of the paper beside what this run measured, with a verdict computed from the
 tables by <code>msk/repro/report.py</code>. {{ run }} Also: <a href="report.md">report.md</a> (the same in
 Markdown), <a href="claims.csv">claims.csv</a>; the rule graph and runtimes are in Snakemake's
-<code>report.html</code> (<code>snakemake --report</code>).</p>
+<code>report.html</code> (<code>snakemake --report</code>); which rule and commit wrote each figure and
+table: <a href="manifest.csv">manifest.csv</a>.</p>
+{% if stale %}<div class="stale">{{ stale }}</div>{% endif %}
 <table id="claims">
 <thead><tr><th>claim</th><th>verdict</th><th>the paper</th><th>measured</th>
 <th>figures and tables</th></tr></thead>
@@ -201,19 +207,32 @@ Markdown), <a href="claims.csv">claims.csv</a>; the rule graph and runtimes are 
 {% for f in s.figures %}<figure id="{{ f.anchor }}"><img src="{{ f.src }}" alt="{{ f.name }}">
 <figcaption>{% if s.claims %}<b>Supports {% for cid in s.claims %}
 <a href="#claim-{{ cid }}">{{ cid }}</a>{{ "," if not loop.last }}{% endfor %}.</b>
-{% endif %}<span class="source">{{ f.name }}</span>{{ f.caption }}</figcaption></figure>
+{% endif %}<span class="source">{{ f.name }}</span>{{ f.caption }}
+<span class="made">{{ f.made }}</span></figcaption></figure>
 {% endfor %}{% for t in s.tables %}<div class="table" id="{{ t.anchor }}" data-source="{{ t.src }}">
-<h4><a href="{{ t.src }}">{{ t.src }}</a></h4><div class="scroll">{{ t.html }}</div></div>
+<h4><a href="{{ t.src }}">{{ t.src }}</a> <span class="made">{{ t.made }}</span></h4>
+<div class="scroll">{{ t.html }}</div></div>
 {% endfor %}</section>
 {% endfor %}
 </body></html>
 """
 
 
-def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None) -> str:
+def made_by(manifest: pd.DataFrame | None, results) -> dict:
+    """Resolved path -> "rule R at commit C, date D" for every row of ``manifest`` (manifest.csv,
+    paths relative to the working directory, :mod:`msk.repro.manifest`)."""
+    if manifest is None:
+        return {}
+    return {Path(row.path).resolve(): f"rule {row.rule} at {str(row.commit)[:10]}, {str(row.date_utc)[:10]}"
+            for row in manifest.itertuples(index=False)}
+
+
+def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
+         manifest: pd.DataFrame | None = None) -> str:
     """The page: ``claims`` (claims.csv: id, paper, measured, verdict, table) and :func:`sections`
     of the folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
-    provenance.json) names the run.
+    provenance.json) names the run, ``manifest`` (manifest.csv) the rule and commit of each figure
+    and table; a ``STALE.md`` in ``results`` is shown first.
 
     Raises
     ------
@@ -225,6 +244,9 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     if unknown:
         raise ValueError(f"unknown verdicts {sorted(unknown)}; expected one of {VERDICTS}")
     found = sections(results, figures, captions)
+    made = made_by(manifest, results)
+    for item in (item for section in found for item in section["figures"] + section["tables"]):
+        item["made"] = made.get((Path(results) / item["src"]).resolve(), "")
     links = evidence(claims, found)
     shown = {Path(t["src"]).stem for s in found for t in s["tables"]}    # a CSV or its Markdown
     rows = []
@@ -239,8 +261,11 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     if provenance:
         run = (f"Run of {provenance.get('date_utc', '?')} at commit {str(provenance.get('commit'))[:10]}"
                + (" (with uncommitted changes)" if provenance.get("uncommitted_changes") else "") + ".")
+    stale = Path(results) / STALE
     env = Environment(autoescape=True, undefined=StrictUndefined, trim_blocks=False)
-    return env.from_string(PAGE).render(claims=rows, sections=found, run=run)
+    return env.from_string(PAGE).render(claims=rows, sections=found, run=run,
+                                        stale=Markup(markdown_html(stale.read_text())) if stale.exists()
+                                        else "")
 
 
 def main(snakemake) -> None:
@@ -250,7 +275,7 @@ def main(snakemake) -> None:
     claims = pd.read_csv(snakemake.input.claims)
     provenance = json.loads(Path(snakemake.input.provenance).read_text())
     text = page(claims, snakemake.params.results, snakemake.params.figures, snakemake.params.captions,
-                provenance)
+                provenance, pd.read_csv(snakemake.input.manifest, dtype=str, keep_default_na=False))
     with atomic_path(snakemake.output.page) as tmp:
         Path(tmp).write_text(text)
     log.info("%d claims, %d bytes", len(claims), len(text))

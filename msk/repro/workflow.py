@@ -136,12 +136,21 @@ def write_json(path, data) -> None:
 
 
 def provenance_main(snakemake) -> None:
-    """Rule ``provenance``: :func:`provenance` of ``params.config``, written to every output."""
+    """Rule ``provenance``: :func:`provenance` of ``params.config`` to outputs results and figures
+    (JSON); the manifest of the inputs (:func:`msk.repro.manifest.manifest`, rows kept from the
+    previous run's copy ``params.previous``) to output manifest, and that copy updated."""
+    from msk.repro.manifest import manifest
+
     log = start_log(snakemake)
     record = provenance(dict(snakemake.params.config))
-    for path in snakemake.output:
+    for path in (snakemake.output.results, snakemake.output.figures):
         write_json(path, record)
-    log.info("commit %s", record["commit"])
+    previous = Path(snakemake.params.previous)
+    old = pd.read_csv(previous, dtype=str, keep_default_na=False) if previous.exists() else None
+    table = manifest(list(snakemake.input), old, record, root=".")
+    write_table(table, snakemake.output.manifest)
+    write_table(table, previous)
+    log.info("commit %s; manifest of %d results", record["commit"], len(table))
 
 
 # best first: "inconclusive" is a table that cannot tell the verdicts on either side of a threshold

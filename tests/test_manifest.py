@@ -1,0 +1,111 @@
+"""Per-output provenance (msk.repro.manifest), against a real Snakemake run in a scratch folder."""
+
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from msk.repro import manifest as mf
+
+SNAKEFILE = '''
+rule all:
+    input: "out/a.csv", "out/b.csv"
+
+rule a:
+    output: "out/a.csv"
+    script: "scripts/a.py"
+
+rule b:
+    output: "out/b.csv"
+    shell: "python scripts/b.py {output}"
+'''
+
+
+@pytest.fixture
+def workflow(tmp_path):
+    """A scratch repository: msk/ with one module, two scripts, a Snakefile, run once."""
+    (tmp_path / "msk").mkdir()
+    (tmp_path / "msk" / "core.py").write_text("X = 1\n")
+    (tmp_path / "scripts").mkdir()
+    (tmp_path / "scripts" / "a.py").write_text("open(snakemake.output[0], 'w').write('a\\n')\n")
+    (tmp_path / "scripts" / "b.py").write_text("import sys\nopen(sys.argv[1], 'w').write('b\\n')\n")
+    (tmp_path / "Snakefile").write_text(SNAKEFILE)
+    _snakemake(tmp_path)
+    return tmp_path
+
+
+def _snakemake(root, *args):
+    exe = Path(sys.executable).with_name("snakemake")
+    subprocess.run([str(exe if exe.exists() else shutil.which("snakemake")), "-c1", "--quiet", *args],
+                   cwd=root, check=True, capture_output=True)
+
+
+def _run(commit, date):
+    return {"commit": commit, "uncommitted_changes": False, "date_utc": date,
+            "machine": {"host": "h"}, "config": {"k": 1}}
+
+
+def test_code_hash_follows_the_script_and_msk_only(tmp_path):
+    (tmp_path / "msk").mkdir()
+    (tmp_path / "msk" / "core.py").write_text("X = 1\n")
+    (tmp_path / "run.py").write_text("print(1)\n")
+    (tmp_path / "other.py").write_text("print(2)\n")
+    first = mf.code_hash(tmp_path / "run.py", tmp_path)
+    assert mf.code_files(tmp_path / "run.py", tmp_path) == ["msk/core.py", "run.py"]
+    (tmp_path / "other.py").write_text("print(3)\n")
+    assert mf.code_hash(tmp_path / "run.py", tmp_path) == first
+    (tmp_path / "msk" / "core.py").write_text("X = 2\n")
+    assert mf.code_hash(tmp_path / "run.py", tmp_path) != first
+
+
+def test_rule_script_reads_script_and_shell_rules(workflow):
+    assert mf.rule_script("a", workflow) == (workflow / "scripts" / "a.py").resolve()
+    assert mf.rule_script("b", workflow) == (workflow / "scripts" / "b.py").resolve()
+    assert mf.rule_script("all", workflow) is None and mf.rule_script("c", workflow) is None
+
+
+def test_job_records_are_snakemakes(workflow):
+    record = mf.job_record("out/a.csv", workflow)
+    assert record["rule"] == "a"
+    assert abs(mf.written_at(record).timestamp() - time.time()) < 600
+    assert mf.job_record("out/none.csv", workflow) is None
+
+
+def test_a_resumed_run_keeps_the_rows_of_what_it_did_not_redo(workflow):
+    products = ["out/a.csv", "out/b.csv"]
+    first = mf.manifest(products, None, _run("c1", "2026-01-01T00:00:00+00:00"), workflow)
+    assert first.rule.tolist() == ["a", "b"] and (first.commit == "c1").all()
+    assert first.code_hash.str.len().eq(16).all()
+    time.sleep(1.1)
+    _snakemake(workflow, "--forcerun", "b")
+    later = pd.Timestamp.now(tz="UTC").isoformat()
+    second = mf.manifest(products, first.astype(str), _run("c2", later), workflow)
+    assert second.set_index("path").commit.to_dict() == {"out/a.csv": "c1", "out/b.csv": "c2"}
+
+
+def test_check_names_changed_files_and_code_unless_declared_stale(workflow):
+    table = mf.manifest(["out/a.csv", "out/b.csv"], None, _run("c1", "2026-01-01T00:00:00+00:00"),
+                        workflow)
+    path = workflow / "out" / "manifest.csv"
+    table.to_csv(path, index=False)
+    assert mf.check(path, workflow) == []
+    (workflow / "out" / "a.csv").write_text("edited\n")
+    (workflow / "msk" / "core.py").write_text("X = 2\n")
+    problems = mf.check(path, workflow)
+    assert any("out/a.csv: changed since rule a" in p for p in problems)
+    assert sum("whose code has changed" in p for p in problems) == 2
+    (workflow / "out" / "STALE.md").write_text("made before the new solver\n")
+    assert mf.check(path, workflow) == []
+
+
+def test_a_file_no_rule_wrote_has_no_code_hash(workflow):
+    (workflow / "out" / "c.csv").write_text("by hand\n")
+    table = mf.manifest(["out/c.csv"], None, _run("c1", "2026-01-01T00:00:00+00:00"), workflow)
+    assert table.rule.tolist() == ["unknown"]
+    table.to_csv(workflow / "out" / "manifest.csv", index=False)
+    assert mf.check(workflow / "out" / "manifest.csv", workflow) == [
+        "out/c.csv: no code hash (rule unknown)"]
