@@ -95,3 +95,22 @@ hard_meshes:
   anchors: 4
   n_scales: 4
   cap_seconds: 10
+# --- graphs (rules/graphs.smk; issue 19, the kernels on graphs) ---
+# semi-supervised classification of scikit-learn's 8x8 digits on their kNN graph (msk.Graph.knn):
+# RBF interpolation of the one-hot labels with P_t (and B_t) at t = Area/m (m labelled nodes) and at
+# t = fixed_scale Area (the budget of Area/m at the largest m, 200), the heat kernel at the time
+# matched to P_t's support, against scikit-learn's LabelSpreading (kNN, same k) and 1-NN in feature
+# space. B_t (at t = Area/m and at the fixed budget) is left to the paper config: about 90 s per seed
+# here (its supports span most of the graph), against a 4-minute budget for the whole rule.
+graphs:
+  points: null                     # all 1797 digits
+  neighbours: 10
+  masses: degree
+  labels_per_class: [1, 2, 5, 10, 20]
+  seeds: 10
+  scaled_kinds: [prebiharmonic]
+  fixed_kinds: [prebiharmonic]
+  fixed_scale: 0.005
+  heat: true
+  heat_probes: 5
+  profile_centre: 0

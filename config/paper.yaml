@@ -94,3 +94,16 @@ hard_meshes:
   anchors: 4
   n_scales: 6
   cap_seconds: 60
+# --- graphs (rules/graphs.smk): as config.yaml, with B_t at both budgets too (about 15 minutes) ---
+graphs:
+  points: null
+  neighbours: 10
+  masses: degree
+  labels_per_class: [1, 2, 5, 10, 20]
+  seeds: 10
+  scaled_kinds: [prebiharmonic, biharmonic]
+  fixed_kinds: [prebiharmonic, biharmonic]
+  fixed_scale: 0.005
+  heat: true
+  heat_probes: 5
+  profile_centre: 0

@@ -307,9 +307,40 @@ properties:
     required: [meshes, centres, scales, solvers, whole_mesh_max_vertices, heat_t, anchors, n_scales,
                cap_seconds]
     additionalProperties: false
+  # --- graphs (rules/graphs.smk) ---
+  graphs:
+    type: object
+    description: semi-supervised classification of the digits on their kNN graph (msk.repro.graphs)
+    properties:
+      points:
+        oneOf: [{type: "null"}, {type: integer, minimum: 100}]
+        description: the first points of scikit-learn's digits (null for all 1797)
+      neighbours: {type: integer, minimum: 1, description: k of the kNN graph and of LabelSpreading}
+      masses: {type: string, enum: [degree, uniform], description: node masses of msk.Graph}
+      labels_per_class:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        description: labelled points per class (nested sets per seed)
+      seeds: {type: integer, minimum: 1, description: seeds 0..seeds-1 of the labelled sets}
+      scaled_kinds:
+        type: array
+        items: {type: string, enum: [prebiharmonic, biharmonic]}
+        description: kernels at t = Area/m (m labelled nodes)
+      fixed_kinds:
+        type: array
+        items: {type: string, enum: [prebiharmonic, biharmonic]}
+        description: kernels at t = fixed_scale Area
+      fixed_scale: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      heat: {type: boolean, description: the heat kernel at the time matched to P_t's support}
+      heat_probes: {type: integer, minimum: 1, description: labelled nodes whose columns choose the heat time}
+      profile_centre: {type: integer, minimum: 0, description: node of the figure's kernel-per-class panel}
+    required: [points, neighbours, masses, labels_per_class, seeds, scaled_kinds, fixed_kinds,
+               fixed_scale, heat, heat_probes, profile_centre]
+    additionalProperties: false
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
 required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth,
-           robustness, table1, figure6, bench_solvers, applications, hard_meshes]
+           robustness, table1, figure6, bench_solvers, applications, hard_meshes, graphs]
 additionalProperties: false

@@ -82,3 +82,16 @@ hard_meshes:
   anchors: 4
   n_scales: 3
   cap_seconds: 5
+# --- graphs (rules/graphs.smk): the first 600 digits, two label counts, two seeds ---
+graphs:
+  points: 600
+  neighbours: 10
+  masses: degree
+  labels_per_class: [1, 5]
+  seeds: 2
+  scaled_kinds: [prebiharmonic, biharmonic]
+  fixed_kinds: [prebiharmonic, biharmonic]
+  fixed_scale: 0.02
+  heat: true
+  heat_probes: 5
+  profile_centre: 0
