@@ -94,7 +94,8 @@ hard_meshes:
   anchors: 4
   n_scales: 6
   cap_seconds: 60
-# --- graphs (rules/graphs.smk): as config.yaml, with B_t at both budgets too (about 15 minutes) ---
+# --- graphs (rules/graphs.smk): as config.yaml, with B_t at both budgets too (about 100 s a seed,
+# estimated from one seed of the default sizes: some 17 minutes) ---
 graphs:
   points: null
   neighbours: 10
