@@ -36,6 +36,7 @@ include: "rules/robustness.smk"
 include: "rules/applications.smk"
 include: "rules/timing.smk"
 include: "rules/hard_meshes.smk"
+include: "rules/point_clouds.smk"
 
 
 rule all:

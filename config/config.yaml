@@ -95,3 +95,27 @@ hard_meshes:
   anchors: 4
   n_scales: 4
   cap_seconds: 10
+# --- point clouds (rules/point_clouds.smk; issue 19) ---
+# clouds of each mesh (its vertices, points sampled on it) against its kernels; scales t / t_max on
+# each domain (budgets "scale"), and on the bunny10k also at the mesh's t ("mesh t": its cloud
+# closes the mesh's five holes, so its t_max of B_t is another); heat at t on the unit-area domain.
+# The 32K clouds are left out (130 s per cloud at one centre); the run takes about 4 minutes.
+point_clouds:
+  n_neighbors: 30
+  seed: 0
+  scales: [0.015625, 0.0625, 0.25]
+  heat_t: [0.002, 0.008]
+  meshes:
+    - {mesh: bunny10k, centres: [673], vertices: true, densities: [2000, 4000, 8000, 16000],
+       budgets: [scale, mesh t]}
+    - {mesh: human, centres: [10764], vertices: true, densities: [2000, 4000, 8000, 16000],
+       budgets: [scale]}
+  figure_scale: 0.0625
+  figure_points: [2000, 16000]
+  noise: {mesh: human, centre: 10764, points: 8000, sigmas: [0.1, 0.25, 0.5]}
+  partial:
+    points: 16000
+    scales: [0.00390625, 0.015625, 0.0625, 0.25]
+    near_cut: 3.0
+    cuts:
+      - {name: bunny, mesh: bunny10k, centre: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}

@@ -94,3 +94,24 @@ hard_meshes:
   anchors: 4
   n_scales: 6
   cap_seconds: 60
+# --- point clouds (rules/point_clouds.smk): as config.yaml, with the 32K clouds ---
+point_clouds:
+  n_neighbors: 30
+  seed: 0
+  scales: [0.015625, 0.0625, 0.25]
+  heat_t: [0.002, 0.008]
+  meshes:
+    - {mesh: bunny10k, centres: [673], vertices: true, densities: [2000, 4000, 8000, 16000, 32000],
+       budgets: [scale, mesh t]}
+    - {mesh: human, centres: [10764], vertices: true, densities: [2000, 4000, 8000, 16000, 32000],
+       budgets: [scale]}
+  figure_scale: 0.0625
+  figure_points: [2000, 32000]
+  noise: {mesh: human, centre: 10764, points: 16000, sigmas: [0.1, 0.25, 0.5]}
+  partial:
+    points: 32000
+    scales: [0.00390625, 0.015625, 0.0625, 0.25]
+    near_cut: 3.0
+    cuts:
+      - {name: bunny, mesh: bunny10k, centre: 673, normal: [0, 1, 0], offset: 13.0, keep: negative}
+      - {name: forearm, mesh: human, centre: 10501, normal: [1, 0, 0], offset: 0.28, keep: positive}

@@ -310,6 +310,76 @@ properties:
   bench_solvers:
     type: boolean
     description: run issue 4's solver benchmark (benchmarks/bench_solvers.py) into results/
+  # --- point clouds (rules/point_clouds.smk) ---
+  point_clouds:
+    type: object
+    description: kernels on point clouds of meshes against the meshes' kernels (msk.repro.point_clouds)
+    properties:
+      n_neighbors: {type: integer, minimum: 3, description: robust-laplacian's points per local triangulation}
+      seed: {type: integer, minimum: 0, description: of the sampled points and the noise}
+      scales: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1,
+               description: "t / t_max of P_t and B_t"}
+      heat_t: {type: array, items: {type: number, exclusiveMinimum: 0}, description: heat times (unit area)}
+      meshes:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          properties:
+            mesh: {type: string, description: a name of msk.load_mesh}
+            centres: {type: array, items: {type: integer, minimum: 0}, minItems: 1,
+                      description: mesh vertices; a cloud's centre is its point nearest each}
+            vertices: {type: boolean, description: the mesh's vertices as one of the clouds}
+            densities: {type: array, items: {type: integer, minimum: 100}, description: sampled points}
+            budgets:
+              type: array
+              items: {enum: [scale, mesh t]}
+              minItems: 1
+              description: "the cloud's t: t / t_max of the cloud (scale) or the mesh kernel's t (mesh t)"
+          required: [mesh, centres, vertices, densities, budgets]
+          additionalProperties: false
+      figure_scale: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                     description: "the figure's t / t_max, one of scales"}
+      figure_points:
+        type: array
+        items:
+          oneOf: [{type: integer, minimum: 1}, {const: vertices}]
+        description: the clouds drawn (sizes of densities, or vertices), on the first mesh
+      noise:
+        type: object
+        properties:
+          mesh: {type: string}
+          centre: {type: integer, minimum: 0}
+          points: {type: integer, minimum: 100}
+          sigmas: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1,
+                   description: fractions of the clean cloud's mean nearest-neighbour spacing}
+        required: [mesh, centre, points, sigmas]
+        additionalProperties: false
+      partial:
+        type: object
+        properties:
+          points: {type: integer, minimum: 100, description: the whole sampled cloud}
+          scales: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1},
+                   minItems: 1, description: "t / t_max of the whole cloud (the part takes its t)"}
+          near_cut: {type: number, minimum: 0, description: mean spacings from the plane left out of error_rms_far}
+          cuts:
+            type: array
+            minItems: 1
+            items:
+              type: object
+              properties:
+                name: {type: string}
+                mesh: {type: string}
+                centre: {type: integer, minimum: 0}
+                normal: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+                offset: {type: number}
+                keep: {enum: [positive, negative]}
+              required: [name, mesh, centre, normal, offset, keep]
+              additionalProperties: false
+        required: [points, scales, near_cut, cuts]
+        additionalProperties: false
+    required: [n_neighbors, seed, scales, heat_t, meshes, figure_scale, figure_points, noise, partial]
+    additionalProperties: false
 required: [gallery, centres, figure1, figure2, figure4, limits, solver_agreement, support_growth,
-           robustness, table1, figure6, bench_solvers, applications, hard_meshes]
+           robustness, table1, figure6, bench_solvers, applications, hard_meshes, point_clouds]
 additionalProperties: false

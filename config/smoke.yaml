@@ -82,3 +82,20 @@ hard_meshes:
   anchors: 4
   n_scales: 3
   cap_seconds: 5
+# --- point clouds (rules/point_clouds.smk): the cow (one repeated vertex), two densities ---
+point_clouds:
+  n_neighbors: 30
+  seed: 0
+  scales: [0.015625, 0.0625, 0.25]
+  heat_t: [0.008]
+  meshes:
+    - {mesh: cow, centres: [231], vertices: true, densities: [1000, 3000], budgets: [scale]}
+  figure_scale: 0.0625
+  figure_points: [1000, 3000]
+  noise: {mesh: cow, centre: 231, points: 2000, sigmas: [0.25]}
+  partial:
+    points: 3000
+    scales: [0.00390625, 0.25]
+    near_cut: 3.0
+    cuts:
+      - {name: cow, mesh: cow, centre: 231, normal: [0, 0, 1], offset: 0.569, keep: negative}
