@@ -250,11 +250,15 @@ def verdict(table: pd.DataFrame) -> Found:
     - holds ("reproduced") if it falls with density (the densest cloud's error below the sparsest
       one's, for every such series) and the densest cloud is within 5 % RMS for P_t and 10 % for
       B_t in every series (B_t oscillates and is negative away from y, so the same absolute error
-      is a larger relative one; thresholds chosen before the run, from the 1.8 % / 3.5 % measured
-      on 4K random points of the sphere);
+      is a larger relative one; thresholds set in the issue before the run, from the 1.8 % / 3.5 %
+      measured on 4K random points of the unit sphere against its 10K icosphere);
     - partly ("reproduced with a difference") if it falls in every series but some densest cloud
       is above its threshold;
     - does not hold ("not reproduced") if some series does not fall.
+
+    Only the "scale" budget counts (the kernels as defined on each domain); the "mesh t" rows,
+    added after the first run showed the bunny10k cloud's t_max of B_t 38 % above the mesh's (the
+    cloud closes the mesh's holes), are a diagnosis, not part of the test.
 
     "Falls" compares the ends of each series, not every step: sampled clouds of neighbouring sizes
     are independent draws, so one step may rise a little by chance.
