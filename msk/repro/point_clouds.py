@@ -317,8 +317,10 @@ def scatter_panel(ax, C, values, centre=None, *, size: float = 2.0) -> None:
 def figure(mesh: Mesh, references: dict, kept: dict, table: pd.DataFrame, cfg: dict, size: int):
     """The kernels of one centre (the first) at ``cfg["figure_scale"]`` on the mesh (rendered) and
     on the clouds of ``cfg["figure_points"]`` (camera-plane scatter, points sorted by depth), one
-    row per kind, and a last panel: error_rms against points (log-log) per kind and scale."""
+    row per kind, and a last column: error_rms against points (log-log) per kind and scale, one
+    panel per mesh of ``table`` (its first centre, the "scale" budget)."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullLocator
 
     from msk.render import render, view_matrix
     from msk.repro.drawing import LETTER, view_of
@@ -349,17 +351,26 @@ def figure(mesh: Mesh, references: dict, kept: dict, table: pd.DataFrame, cfg: d
     gs = axes[0, -1].get_gridspec()
     for ax in axes[:, -1]:
         ax.remove()
-    ax = fig.add_subplot(gs[:, -1])
-    sampled = table[(table.cloud == "sampled") & (table.centre == y) & (table.budget == "scale")]
-    for (kind, s), series in sampled[sampled.kind.isin(KINDS)].groupby(["kind", "scale"]):
-        series = series.sort_values("points")
-        ax.loglog(series.points, series.error_rms, "o-" if kind == "prebiharmonic" else "s--",
-                  label=f"{LETTER[kind]}, {s:g} t_max", ms=3)
-    ax.set_xlabel("points")
-    ax.set_ylabel("relative RMS error")
-    ax.set_title(f"{mesh.name}: sampled clouds vs mesh", fontsize=8)
-    ax.legend(fontsize=6)
-    ax.grid(True, which="both", lw=0.3)
+    meshes = list(dict.fromkeys(table.mesh))
+    inner = gs[:, -1].subgridspec(len(meshes), 1, hspace=0.5)
+    for i, name in enumerate(meshes):
+        ax = fig.add_subplot(inner[i])
+        rows = table[(table.mesh == name) & (table.cloud == "sampled") & (table.budget == "scale")]
+        y_first = rows.centre.iloc[0]
+        for (kind, s), series in rows[(rows.centre == y_first)].groupby(["kind", "scale"]):
+            series = series.sort_values("points")
+            ax.loglog(series.points, series.error_rms, "o-" if kind == "prebiharmonic" else "s--",
+                      label=f"{LETTER[kind]}, {s:g} t_max", ms=3)
+        ticks = sorted(rows.points.unique())
+        ax.set_xticks(ticks, [f"{n / 1000:g}K" for n in ticks])
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xlabel("points", fontsize=7)
+        ax.set_ylabel("relative RMS error", fontsize=7)
+        ax.tick_params(which="both", labelsize=6)
+        ax.set_title(f"{name} (centre {y_first}): sampled clouds vs mesh", fontsize=7)
+        ax.grid(True, which="both", lw=0.3)
+        if i == 0:
+            ax.legend(fontsize=5)
     fig.tight_layout()
     return fig
 
@@ -479,7 +490,7 @@ def point_clouds_main(snakemake) -> None:
         table, data = mesh_table(mesh, entry["centres"], cfg | entry, solver, entry["budgets"])
         tables.append(table)
         if figure_data is None:
-            figure_data = (mesh, *data, table)
+            figure_data = (mesh, *data)
     table = pd.concat(tables, ignore_index=True)
     write_table(table, snakemake.output.csv)
     _markdown(table, snakemake.output.md)
@@ -488,8 +499,8 @@ def point_clouds_main(snakemake) -> None:
     noise = noise_table(msk.load_mesh(noise_cfg["mesh"]), noise_cfg["centre"], noise_cfg, solver)
     write_table(noise, snakemake.output.noise_csv)
     _markdown(noise, snakemake.output.noise_md)
-    mesh, references, kept, first = figure_data
-    save_figure(figure(mesh, references, kept, first, cfg, snakemake.params.size), snakemake.output.figure)
+    mesh, references, kept = figure_data
+    save_figure(figure(mesh, references, kept, table, cfg, snakemake.params.size), snakemake.output.figure)
     log.info("verdict: %s", verdict(table))
 
 
