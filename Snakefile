@@ -37,6 +37,7 @@ include: "rules/applications.smk"
 include: "rules/timing.smk"
 include: "rules/hard_meshes.smk"
 include: "rules/graphs.smk"
+include: "rules/point_clouds.smk"
 
 
 rule all:
