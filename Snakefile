@@ -57,6 +57,7 @@ rule report:
         PRODUCTS,
     output:
         claims=report(f"{RESULTS}/claims.csv", caption="report/claims.rst", category="Claims"),
+        beyond=f"{RESULTS}/beyond.csv",
         report=f"{RESULTS}/report.md",
     params:
         results=lambda wildcards, output: os.path.dirname(output.report),
@@ -75,6 +76,7 @@ rule html_report:
     input:
         PRODUCTS,
         claims=f"{RESULTS}/claims.csv",
+        beyond=f"{RESULTS}/beyond.csv",
         report=f"{RESULTS}/report.md",
         provenance=f"{RESULTS}/provenance.json",
         manifest=f"{RESULTS}/manifest.csv",

@@ -100,15 +100,15 @@ hard_meshes:
 # RBF interpolation of the one-hot labels with P_t (and B_t) at t = Area/m (m labelled nodes) and at
 # t = fixed_scale Area (the budget of Area/m at the largest m, 200), the heat kernel at the time
 # matched to P_t's support, against scikit-learn's LabelSpreading (kNN, same k) and 1-NN in feature
-# space. B_t (at t = Area/m and at the fixed budget) is left to the paper config: about 90 s per seed
-# here (its supports span most of the graph), against a 4-minute budget for the whole rule.
+# space. B_t at t = Area/m costs about 80 s a seed here (its supports span most of the graph), so
+# this config takes 5 seeds; B_t at the fixed budget is left to the paper config.
 graphs:
   points: null                     # all 1797 digits
   neighbours: 10
   masses: degree
   labels_per_class: [1, 2, 5, 10, 20]
-  seeds: 10
-  scaled_kinds: [prebiharmonic]
+  seeds: 5
+  scaled_kinds: [prebiharmonic, biharmonic]
   fixed_kinds: [prebiharmonic]
   fixed_scale: 0.005
   heat: true

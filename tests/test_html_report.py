@@ -148,7 +148,28 @@ def test_the_page_refuses_an_unknown_verdict_or_a_claim_whose_table_is_missing(t
 
 def test_every_claim_is_in_a_section_and_every_section_table_is_a_results_table():
     in_sections = {cid for _, _, ids, _, _ in html_report.SECTIONS for cid in ids}
-    assert in_sections == {c[0] for c in report.CLAIMS}
-    claimed = {Path(n.strip()).stem for c in report.CLAIMS for n in c[3]}
+    assert in_sections == {c[0] for c in report.CLAIMS + report.BEYOND}
+    claimed = {Path(n.strip()).stem for c in report.CLAIMS + report.BEYOND for n in c[3]}
     shown = {Path(n).stem for *_, tables in html_report.SECTIONS for n in tables}
     assert claimed <= shown
+
+
+def test_the_questions_beyond_the_paper_have_their_own_table_with_links(tmp_path):
+    results, figures = run_folder(tmp_path)
+    write_table(pd.DataFrame({"mesh": ["cow"], "error_rms": [0.02]}), results / "point_clouds.csv",
+                results / "point_clouds.md")
+    beyond = pd.DataFrame({"id": ["B1"], "paper": ["clouds converge"], "measured": ["2 %"],
+                           "verdict": ["reproduced with a difference"], "table": ["point_clouds.md"]})
+    text = page(claims_table(), results, figures, CAPTIONS, beyond=beyond)
+    table = text[text.index('<table id="beyond"'):]
+    table = table[:table.index("</table>")]
+    assert len(re.findall(r'<tr id="claim-B\d">', table)) == 1 and "reproduced with a difference" in table
+    assert '<a href="#tab-point_clouds">point_clouds.md</a>' in table
+    assert len(re.findall(r'<tr id="claim-C\d+">', text)) == 15        # the claims' table unchanged
+    with pytest.raises(ValueError, match="B1: its table graphs.md is not on the page"):
+        page(claims_table(), results, figures, CAPTIONS, beyond=beyond.assign(table="graphs.md"))
+
+
+def test_beyond_questions_without_their_tables_are_not_measured(tmp_path):
+    found = report.claims(tmp_path, report.BEYOND)
+    assert found.id.tolist() == ["B1", "B2", "B3"] and (found.verdict == "not measured").all()

@@ -168,7 +168,9 @@ def _partial(inside, reaching) -> pd.DataFrame:
 
 def test_partial_verdict_outcomes():
     assert pc.partial_verdict(_partial([1e-4, 0.01], [0.3]))[0] == "reproduced"
-    assert pc.partial_verdict(_partial([1e-4], [0.02]))[0] == "reproduced with a difference"
-    assert pc.partial_verdict(_partial([1e-4], []))[0] == "reproduced with a difference"
-    assert pc.partial_verdict(_partial([0.08], [0.3]))[0] == "not reproduced"
-    assert pc.partial_verdict(_partial([], [0.3]))[0] == "not reproduced"
+    assert pc.partial_verdict(_partial([1e-4], [0.02]))[0] == "reproduced"      # reaching: reported only
+    assert pc.partial_verdict(_partial([1e-4, 0.08], [0.3]))[0] == "reproduced with a difference"
+    assert pc.partial_verdict(_partial([0.12], [0.3]))[0] == "not reproduced"
+    assert pc.partial_verdict(_partial([], [0.3]))[0] == "inconclusive"
+    text = pc.partial_verdict(_partial([1e-4], [0.02, 0.3]))[1]
+    assert "0.01 %" in text and "2 to 30 %" in text

@@ -63,6 +63,11 @@ SECTIONS = [
     ("datasets", "Data sets", [], [("gallery.png", "gallery.rst", {})], ["datasets.md"]),
     ("hard-meshes", "Hard meshes: every method on slivers, caps, tiny areas, boundaries", [], [],
      ["hard_meshes.md"]),
+    ("point-clouds", "Beyond the paper: point clouds against meshes, noise, partial scans", ["B1", "B2"],
+     [("point_clouds.png", "point_clouds.rst", {})],
+     ["point_clouds.md", "point_clouds_noise.md", "point_clouds_partial.md"]),
+    ("graphs", "Beyond the paper: kernels on a graph, semi-supervised classification of the digits",
+     ["B3"], [("graphs.png", "graphs.rst", {})], ["graphs_summary.md", "graphs.md"]),
 ]
 
 _MARKDOWN = MarkdownIt("commonmark").enable("table")
@@ -168,10 +173,10 @@ p.lead { margin: 0.1em 0 0.5em; font-size: 13px; }
 table { border-collapse: collapse; font-size: 13px; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; vertical-align: top; text-align: left; }
 th { background: #f3f3f3; }
-#claims td.measured { font-size: 11px; color: #444; }
-#claims { line-height: 1.15; width: 100%; } #claims td.id { white-space: nowrap; }
-#claims td.verdict { width: 10.5em; } #claims td.paper { width: 16%; } #claims td.measured { width: 54%; }
-#claims td.links { font-size: 11px; }
+.verdicts td.measured { font-size: 11px; color: #444; }
+.verdicts { line-height: 1.15; width: 100%; } .verdicts td.id { white-space: nowrap; }
+.verdicts td.verdict { width: 10.5em; } .verdicts td.paper { width: 16%; }
+.verdicts td.measured { width: 54%; } .verdicts td.links { font-size: 11px; }
 .verdict span { padding: 0 4px; border-radius: 3px; font-weight: 600; display: inline-block; }
 .v-reproduced { background: #cdeccd; } .v-reproduced-with-a-difference { background: #fde7b0; }
 .v-inconclusive { background: #d4e3f5; }
@@ -192,16 +197,22 @@ Markdown), <a href="claims.csv">claims.csv</a>; the rule graph and runtimes are 
 <code>report.html</code> (<code>snakemake --report</code>); which rule and commit wrote each figure and
 table: <a href="manifest.csv">manifest.csv</a>.</p>
 {% if stale %}<div class="stale">{{ stale }}</div>{% endif %}
-<table id="claims">
-<thead><tr><th>claim</th><th>verdict</th><th>the paper</th><th>measured</th>
+{% macro verdicts(id, rows, first) %}<table id="{{ id }}" class="verdicts">
+<thead><tr><th>{{ first }}</th><th>verdict</th>
+<th>{{ "the paper" if id == "claims" else "the question" }}</th><th>measured</th>
 <th>figures and tables</th></tr></thead>
 <tbody>
-{% for c in claims %}<tr id="claim-{{ c.id }}"><td class="id">{{ c.id }}</td>
+{% for c in rows %}<tr id="claim-{{ c.id }}"><td class="id">{{ c.id }}</td>
 <td class="verdict"><span class="v-{{ c.verdict | replace(' ', '-') }}">{{ c.verdict }}</span></td>
 <td class="paper">{{ c.paper }}</td><td class="measured">{{ c.measured }}</td>
 <td class="links">{% for a, label in c.links.figures + c.links.tables %}
 <a href="#{{ a }}">{{ label }}</a>{{ "," if not loop.last }}{% endfor %}</td></tr>
-{% endfor %}</tbody></table>
+{% endfor %}</tbody></table>{% endmacro %}
+{{ verdicts("claims", claims, "claim") }}
+{% if beyond %}<h2 id="beyond-the-paper">Beyond the paper</h2>
+<p>The paper's future work, the kernels on point clouds and graphs: each question judged like a claim
+(<a href="beyond.csv">beyond.csv</a>).</p>
+{{ verdicts("beyond", beyond, "question") }}{% endif %}
 {% for s in sections %}
 <section id="{{ s.anchor }}"><h2>{{ s.title }}{% if s.claims %} ({{ s.claims | join(', ') }}){% endif %}</h2>
 {% for f in s.figures %}<figure id="{{ f.anchor }}"><img src="{{ f.src }}" alt="{{ f.name }}">
@@ -228,9 +239,10 @@ def made_by(manifest: pd.DataFrame | None, results) -> dict:
 
 
 def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
-         manifest: pd.DataFrame | None = None) -> str:
-    """The page: ``claims`` (claims.csv: id, paper, measured, verdict, table) and :func:`sections`
-    of the folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
+         manifest: pd.DataFrame | None = None, beyond: pd.DataFrame | None = None) -> str:
+    """The page: ``claims`` (claims.csv: id, paper, measured, verdict, table), ``beyond``
+    (beyond.csv, the same columns: the questions beyond the paper) and :func:`sections` of the
+    folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
     provenance.json) names the run, ``manifest`` (manifest.csv) the rule and commit of each figure
     and table; a ``STALE.md`` in ``results`` is shown first.
 
@@ -240,42 +252,50 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
         If a verdict is not one of :data:`msk.repro.workflow.VERDICTS`, or a claim's table is not
         on the page.
     """
-    unknown = set(claims.verdict) - set(VERDICTS)
+    beyond = claims.iloc[:0] if beyond is None else beyond
+    unknown = (set(claims.verdict) | set(beyond.verdict)) - set(VERDICTS)
     if unknown:
         raise ValueError(f"unknown verdicts {sorted(unknown)}; expected one of {VERDICTS}")
     found = sections(results, figures, captions)
     made = made_by(manifest, results)
     for item in (item for section in found for item in section["figures"] + section["tables"]):
         item["made"] = made.get((Path(results) / item["src"]).resolve(), "")
-    links = evidence(claims, found)
+    links = evidence(pd.concat([claims, beyond]), found)
     shown = {Path(t["src"]).stem for s in found for t in s["tables"]}    # a CSV or its Markdown
-    rows = []
-    for row in claims.fillna("").itertuples():
-        missing = [n.strip() for n in row.table.split(",") if n.strip() and Path(n.strip()).stem not in shown]
-        if missing:
-            raise ValueError(f"{row.id}: its table {', '.join(missing)} is not on the page "
-                             f"(msk.repro.html_report.SECTIONS)")
-        rows.append({"id": row.id, "paper": row.paper, "measured": row.measured,
-                     "verdict": row.verdict, "links": links[row.id]})
+
+    def rows_of(table: pd.DataFrame) -> list[dict]:
+        rows = []
+        for row in table.fillna("").itertuples():
+            missing = [n.strip() for n in row.table.split(",")
+                       if n.strip() and Path(n.strip()).stem not in shown]
+            if missing:
+                raise ValueError(f"{row.id}: its table {', '.join(missing)} is not on the page "
+                                 f"(msk.repro.html_report.SECTIONS)")
+            rows.append({"id": row.id, "paper": row.paper, "measured": row.measured,
+                         "verdict": row.verdict, "links": links[row.id]})
+        return rows
+
     run = ""
     if provenance:
         run = (f"Run of {provenance.get('date_utc', '?')} at commit {str(provenance.get('commit'))[:10]}"
                + (" (with uncommitted changes)" if provenance.get("uncommitted_changes") else "") + ".")
     stale = Path(results) / STALE
     env = Environment(autoescape=True, undefined=StrictUndefined, trim_blocks=False)
-    return env.from_string(PAGE).render(claims=rows, sections=found, run=run,
+    return env.from_string(PAGE).render(claims=rows_of(claims), beyond=rows_of(beyond), sections=found,
+                                        run=run,
                                         stale=Markup(markdown_html(stale.read_text())) if stale.exists()
                                         else "")
 
 
 def main(snakemake) -> None:
-    """Rule ``html_report``: inputs claims (claims.csv), provenance (JSON); params results, figures,
-    captions (folders); output page (HTML)."""
+    """Rule ``html_report``: inputs claims, beyond (CSV), provenance (JSON), manifest (CSV); params
+    results, figures, captions (folders); output page (HTML)."""
     log = start_log(snakemake)
     claims = pd.read_csv(snakemake.input.claims)
     provenance = json.loads(Path(snakemake.input.provenance).read_text())
     text = page(claims, snakemake.params.results, snakemake.params.figures, snakemake.params.captions,
-                provenance, pd.read_csv(snakemake.input.manifest, dtype=str, keep_default_na=False))
+                provenance, pd.read_csv(snakemake.input.manifest, dtype=str, keep_default_na=False),
+                pd.read_csv(snakemake.input.beyond))
     with atomic_path(snakemake.output.page) as tmp:
         Path(tmp).write_text(text)
     log.info("%d claims, %d bytes", len(claims), len(text))

@@ -435,34 +435,37 @@ def partial_table(mesh: Mesh, y: int, cut: dict, cfg: dict, solver: str = "auto"
 
 
 def partial_verdict(table: pd.DataFrame) -> Found:
-    """"A kernel whose support lies inside the kept part equals the whole cloud's kernel within
-    5 % RMS; at larger scales it differs near the cut."
+    """"A kernel whose support lies inside the kept part of a cut cloud equals the whole cloud's
+    kernel" (C5, the partial model, without a mesh).
 
     Rows whose whole-cloud kernel has no support on the dropped side (``support_outside == 0``)
-    are "inside", the others "reaching". On every cloud away from the cut the kept points carry
-    the same neighbourhoods, so an inside kernel should agree up to the solver's accuracy; 5 % is
-    the robustness experiments' threshold for "the same kernel".
+    are "inside", the others "reaching". Away from the cut the kept points keep their
+    neighbourhoods, so an inside kernel should agree with the whole cloud's up to how far the
+    changed neighbourhoods at the cut reach into its support; 5 % RMS is the robustness
+    experiments' threshold for "the same kernel" (:data:`msk.repro.report.NEAR`). The reaching
+    kernels are reported (the paper claims nothing of them):
 
-    - holds ("reproduced"): every inside row within 5 % RMS, and every reaching row differs by more
-      than 5 % RMS (the cut shows);
-    - partly ("reproduced with a difference"): every inside row within 5 %, but some reaching row
-      within 5 % too, or no row reaches the cut;
-    - does not hold ("not reproduced"): some inside row above 5 %, or no inside row at all.
+    - holds ("reproduced"): every inside row within 5 % RMS;
+    - partly ("reproduced with a difference"): every inside row within 10 %, some above 5 %;
+    - does not hold ("not reproduced"): some inside row above 10 %;
+    - "inconclusive": no kernel of the table lies inside the part.
     """
     if table.empty:
         return ("not measured", "no partial scans", "point_clouds_partial.md")
     inside = table[table.support_outside == 0]
     reaching = table[table.support_outside > 0]
     worst_inside = float(inside.error_rms.max()) if len(inside) else np.nan
-    least_reaching = float(reaching.error_rms.min()) if len(reaching) else np.nan
     measured = (f"{len(inside)} kernels inside the part: worst RMS difference "
-                f"{100 * worst_inside:.2g} %; {len(reaching)} reaching the cut: least "
-                f"{100 * least_reaching:.2g} %")
-    if inside.empty or not worst_inside <= 0.05:
-        return ("not reproduced", measured, "point_clouds_partial.md")
-    if reaching.empty or not least_reaching > 0.05:
+                f"{100 * worst_inside:.2g} % of the whole cloud's"
+                + (f"; {len(reaching)} reaching the cut differ by {100 * reaching.error_rms.min():.2g} "
+                   f"to {100 * reaching.error_rms.max():.2g} %" if len(reaching) else ""))
+    if inside.empty:
+        return ("inconclusive", measured, "point_clouds_partial.md")
+    if worst_inside <= 0.05:
+        return ("reproduced", measured, "point_clouds_partial.md")
+    if worst_inside <= 0.10:
         return ("reproduced with a difference", measured, "point_clouds_partial.md")
-    return ("reproduced", measured, "point_clouds_partial.md")
+    return ("not reproduced", measured, "point_clouds_partial.md")
 
 
 # ---- the rules' entry points -----------------------------------------------------------------

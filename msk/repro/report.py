@@ -16,7 +16,7 @@ import pandas as pd
 
 from msk.certificate import TOLERANCE
 from msk.io import atomic_path
-from msk.repro import table1
+from msk.repro import graphs, point_clouds, table1
 from msk.repro.workflow import VERDICTS, pipe_table, start_log, verdict_regressions, write_table
 
 REPRODUCED, DIFFERENT, INCONCLUSIVE, NOT, NOT_MEASURED = VERDICTS
@@ -425,6 +425,17 @@ CLAIMS = [
     ("C15", "B_t integrates to zero; P_t is 1 at y and nonnegative", c15, ["support_growth.csv"]),
 ]
 
+# beyond the paper (issue 19, the paper's future work): the kernels on point clouds and graphs; each
+# a hypothesis judged like a claim, reported in beyond.csv and its own table of the report
+BEYOND = [
+    ("B1", "point clouds: the kernels of a cloud sampled on a surface converge to the mesh's as the "
+     "density grows", point_clouds.verdict, ["point_clouds.csv"]),
+    ("B2", "partial scans: a kernel inside a plane-cut cloud equals the whole cloud's (C5 without a "
+     "mesh)", point_clouds.partial_verdict, ["point_clouds_partial.csv"]),
+    ("B3", "graphs: on a k-NN graph of the digits, P_t or B_t classify as well as label spreading",
+     graphs.verdict, ["graphs.csv"]),
+]
+
 # the Markdown tables of the report, in order: (file in results/, section title)
 TABLES = [
     ("limits.md", "Limits (C3, C4)"),
@@ -447,12 +458,18 @@ TABLES = [
     ("bench_solvers.md", "Solver benchmark, 28K bunny (issue 4)"),
     # --- hard meshes (no claim: how every method fares on slivers) ---
     ("hard_meshes.md", "Hard meshes: every method on slivers, caps, tiny areas, boundaries"),
+    # --- beyond the paper ---
+    ("point_clouds.md", "Point clouds against meshes (B1)"),
+    ("point_clouds_noise.md", "Point clouds with noise (B1)"),
+    ("point_clouds_partial.md", "Partial scans (B2)"),
+    ("graphs_summary.md", "Graphs: semi-supervised classification of the digits (B3)"),
     ("datasets.md", "Data sets"),
 ]
 
 
-def claims(results) -> pd.DataFrame:
-    """Every claim of :data:`CLAIMS` measured on the tables in the folder ``results``.
+def claims(results, measures=CLAIMS) -> pd.DataFrame:
+    """Every claim of ``measures`` (:data:`CLAIMS`, or :data:`BEYOND`) measured on the tables in
+    the folder ``results``.
 
     Returns
     -------
@@ -461,7 +478,7 @@ def claims(results) -> pd.DataFrame:
     """
     results = Path(results)
     rows = []
-    for claim_id, statement, measure, names in CLAIMS:
+    for claim_id, statement, measure, names in measures:
         paths = [results / name for name in names]
         if all(path.exists() for path in paths):
             verdict, measured, source = measure(*(pd.read_csv(path) for path in paths))
@@ -472,15 +489,19 @@ def claims(results) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def report_markdown(claims: pd.DataFrame, results, figures) -> str:
-    """The report: the claims table, then each of :data:`TABLES` found in ``results``, then every
-    PNG in ``figures`` (linked relative to ``results``)."""
+def report_markdown(claims: pd.DataFrame, results, figures, beyond: pd.DataFrame | None = None) -> str:
+    """The report: the claims table, the ``beyond`` table (:data:`BEYOND`) if given, then each of
+    :data:`TABLES` found in ``results``, then every PNG in ``figures`` (linked relative to
+    ``results``)."""
     results, figures = Path(results), Path(figures)
     sections = ["# msk reproduction report", "",
                 "Each claim of Rustamov, *Multiscale Biharmonic Kernels* (SGP 2011), beside what this "
                 "run measured. Verdicts are computed from the tables by `msk/repro/report.py`; "
                 "provenance (commit, config, machine) is in `provenance.json`.", "",
                 "## Claims", "", pipe_table(claims), ""]
+    if beyond is not None:
+        sections += ["## Beyond the paper", "", "The paper's future work (kernels on point clouds and "
+                     "graphs), each question judged like a claim.", "", pipe_table(beyond), ""]
     for name, title in TABLES:
         if (results / name).exists():
             sections += [f"## {title}", "", (results / name).read_text(), ""]
@@ -491,14 +512,18 @@ def report_markdown(claims: pd.DataFrame, results, figures) -> str:
 
 
 def main(snakemake) -> None:
-    """Rule ``report``: params results, figures (folders); output claims (CSV), report (Markdown)."""
+    """Rule ``report``: params results, figures (folders); outputs claims and beyond (CSV, of
+    :data:`CLAIMS` and :data:`BEYOND`), report (Markdown)."""
     log = start_log(snakemake)
     found = claims(snakemake.params.results)
-    for claim_id, verdict in zip(found.id, found.verdict):
+    further = claims(snakemake.params.results, BEYOND)
+    for claim_id, verdict in zip([*found.id, *further.id], [*found.verdict, *further.verdict]):
         log.info("%s: %s", claim_id, verdict)
     write_table(found, snakemake.output.claims)
+    write_table(further, snakemake.output.beyond)
     with atomic_path(snakemake.output.report) as tmp:
-        Path(tmp).write_text(report_markdown(found, snakemake.params.results, snakemake.params.figures))
+        Path(tmp).write_text(report_markdown(found, snakemake.params.results, snakemake.params.figures,
+                                             further))
 
 
 def check_main(snakemake) -> None:
