@@ -17,7 +17,9 @@ validate(config, "config/schema.yaml")
 
 RESULTS, FIGURES, WORK = config["results"], config["figures"], config["work"]
 LOGS = f"{WORK}/logs"
-CENTRES = config["centres"]
+# your own meshes, by path (config key meshes): usable by name in every mesh list of the config
+OWN_MESHES = config.get("meshes", {})
+CENTRES = {**config["centres"], **{name: own["centre"] for name, own in OWN_MESHES.items()}}
 
 wildcard_constraints:
     kind="prebiharmonic|biharmonic",

@@ -13,6 +13,9 @@ laplacian: cotan
 centres: {cow: 231, bunny: 5867, bunny10k: 673, human: 10764, sphere: 0, patch: 840}
 figure1: {mesh: cow, y: 2610, scales: [0.002, 0.01, 0.03, 0.1, 0.3, 1.0]}  # y: tip of the nose
 figure2: {n: 2001, t: [0.1, 0.2]}
+# your own meshes by path, usable by name in every mesh list below (figures, robustness, tables):
+# meshes: {scan: {path: data/scan.ply, centre: 120}}
+meshes: {}
 figure4: {meshes: [cow, bunny10k, human], scales: [0.02, 0.1, 0.3, 1.0]}
 limits: {meshes: [cow, bunny10k, human], scales: [1.0, 1.05], solver: clarabel}
 solver_agreement:

@@ -47,6 +47,16 @@ properties:
     type: object
     additionalProperties: {type: integer, minimum: 0}
     description: the kernel centre y (vertex index) used for each mesh
+  meshes:
+    type: object
+    description: your own meshes by path, each usable by name in every mesh list of the config
+    additionalProperties:
+      type: object
+      properties:
+        path: {type: string, description: "a mesh file: .obj, .ply, .off or .stl"}
+        centre: {type: integer, minimum: 0, description: "its kernel centre y (vertex index)"}
+      required: [path, centre]
+      additionalProperties: false
   figure1:
     type: object
     properties:

@@ -14,7 +14,9 @@ verdicts_unchecked: [C11]
 centres: {cow: 1500, patch: 840, human-pose-1: 5000}
 figure1: {mesh: patch, y: 840, scales: [0.05, 1.0]}
 figure2: {n: 2001, t: [0.1, 0.2]}  # C10 needs the fine path (401 nodes: 6e-3 stretching error)
-figure4: {meshes: [patch], scales: [0.1]}
+# a mesh of your own, by path: here the cow written to a file by rule export_mesh, read back as a file
+meshes: {own-cow: {path: work/smoke/exported/cow.ply, centre: 1500}}
+figure4: {meshes: [patch, own-cow], scales: [0.1]}
 limits: {meshes: [patch], scales: [1.0, 1.05], solver: clarabel}
 solver_agreement: {mesh: patch, scales: [0.05], solvers: [clarabel, osqp]}
 support_growth: {mesh: patch, smallest: 0.01, largest: 0.1, steps: 4}

@@ -19,17 +19,33 @@ PRODUCTS += [
 
 
 rule prepare_mesh:
-    """Load a data set by name with the run's Laplacian, validate it and store its arrays."""
+    """Load a data set by name, or one of the config's own meshes from its file, with the run's
+    Laplacian; validate it and store its arrays."""
+    input:
+        lambda wc: [OWN_MESHES[wc.name]["path"]] if wc.name in OWN_MESHES else [],
     output:
         f"{WORK}/meshes/{{name}}.npz",
     params:
         laplacian=config["laplacian"],
+        path=lambda wc: OWN_MESHES[wc.name]["path"] if wc.name in OWN_MESHES else "",
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
     conda:
         "../envs/msk.yaml"
     script:
         "../experiments/prepare_mesh.py"
+
+
+rule export_mesh:
+    """A data set written to a mesh file (.ply), e.g. to try the config's own meshes by path."""
+    output:
+        f"{WORK}/exported/{{name}}.ply",
+    log:
+        f"{LOGS}/export_mesh/{{name}}.log",
+    conda:
+        "../envs/msk.yaml"
+    script:
+        "../experiments/export_mesh.py"
 
 
 rule datasets_table:

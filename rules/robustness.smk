@@ -15,14 +15,14 @@ wildcard_constraints:
 
 
 rule resampled_mesh:
-    """<data set>-sub<n>: the data set subdivided (midpoint) past n vertices, then decimated to n."""
+    """<mesh>-sub<n>: the mesh subdivided (midpoint) past n vertices, then decimated to n."""
+    input:
+        f"{WORK}/meshes/{{base}}.npz",
     output:
         f"{WORK}/meshes/{{base}}-sub{{n}}.npz",
     wildcard_constraints:
-        base=r"[a-z0-9]+",
+        base=r"[a-z0-9-]+?",
         n=r"\d+",
-    params:
-        laplacian=config["laplacian"],
     log:
         f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
     conda:

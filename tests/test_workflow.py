@@ -1,5 +1,6 @@
-"""msk.repro.workflow: the CI check that claim verdicts do not regress, and a rule's BLAS threads."""
+"""msk.repro.workflow: the CI check that claim verdicts do not regress, a rule's BLAS threads, own meshes."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -53,3 +54,34 @@ def test_a_rule_computes_with_one_blas_thread(tmp_path):
     start_log(SimpleNamespace(log=[tmp_path / "rule.log"], rule="a_rule"))
     blas = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
     assert blas and all(n == 1 for n in blas)
+
+
+def test_an_own_mesh_is_prepared_from_its_file_under_its_name(tmp_path):
+    """Rule prepare_mesh on a config's own mesh (config key meshes): the file read in file order,
+    stored under the config's name, with the run's Laplacian."""
+    from types import SimpleNamespace
+
+    import msk
+    from msk.repro.kernel_tables import prepare_mesh_main
+    from msk.repro.workflow import load_saved_mesh
+
+    cow = msk.load_mesh("cow")
+    msk.write_ply(tmp_path / "scan.ply", cow)
+    prepare_mesh_main(SimpleNamespace(
+        wildcards=SimpleNamespace(name="scan"), log=[tmp_path / "rule.log"], rule="prepare_mesh",
+        params=SimpleNamespace(path=str(tmp_path / "scan.ply"), laplacian="intrinsic-delaunay"),
+        output=[tmp_path / "scan.npz"]))
+    mesh = load_saved_mesh(tmp_path / "scan.npz")
+    assert mesh.name == "scan" and mesh.laplacian_kind == "intrinsic-delaunay"
+    assert np.array_equal(mesh.F, cow.F) and np.abs(mesh.V - cow.V).max() < 1e-6   # PLY is float32
+
+
+def test_the_schema_asks_an_own_mesh_for_its_path_and_centre():
+    import jsonschema
+    import yaml
+
+    schema = yaml.safe_load(open("config/schema.yaml"))
+    config = yaml.safe_load(open("config/config.yaml"))
+    jsonschema.validate(config | {"meshes": {"scan": {"path": "scan.ply", "centre": 3}}}, schema)
+    with pytest.raises(jsonschema.ValidationError, match="'centre' is a required property"):
+        jsonschema.validate(config | {"meshes": {"scan": {"path": "scan.ply"}}}, schema)

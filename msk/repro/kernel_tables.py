@@ -30,10 +30,14 @@ FORMULATIONS = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("bihar
 
 
 def prepare_mesh_main(snakemake) -> None:
-    """Rule prepare_mesh: load a data set by name with the run's Laplacian (params: laplacian),
-    validate it, store V, F and the Laplacian kind."""
+    """Rule prepare_mesh: load a data set by name, or the file ``params.path`` (one of the config's
+    own meshes) under that name, with the run's Laplacian (params: laplacian); validate it, store
+    V, F and the Laplacian kind."""
     start_log(snakemake)
-    mesh = msk.load_mesh(snakemake.wildcards.name, laplacian=snakemake.params.laplacian)
+    name, path = snakemake.wildcards.name, snakemake.params.path
+    mesh = msk.load_mesh(path or name, laplacian=snakemake.params.laplacian)
+    if path:
+        mesh = Mesh(mesh.V, mesh.F, name=name, laplacian=mesh.laplacian_kind)
     log.info("%r", mesh)
     save_mesh(snakemake.output[0], mesh)
 
@@ -47,6 +51,12 @@ def kernel_main(snakemake) -> None:
     log.info("%s y=%d scale=%s t=%.6g solver=%s %.2f s support=%d worst KKT residual %.2e",
              k.kind, k.y, w.scale, k.t, k.solver, k.seconds, k.support.sum(), k.certificate.worst)
     save_kernel(snakemake.output[0], k)
+
+
+def export_mesh_main(snakemake) -> None:
+    """Rule export_mesh: the data set ``wildcards.name`` written to ``output[0]`` (PLY)."""
+    start_log(snakemake)
+    msk.write_ply(snakemake.output[0], msk.load_mesh(snakemake.wildcards.name))
 
 
 def datasets_table(meshes) -> pd.DataFrame:

@@ -19,7 +19,6 @@ from matplotlib.figure import Figure
 from msk import variants
 from msk.certificate import SUPPORT_TOL
 from msk.checks import KINDS
-from msk.datasets import load_mesh
 from msk.io import atomic_path
 from msk.kernel import Kernel, kernels, tmax
 from msk.mesh import Mesh
@@ -273,11 +272,11 @@ def resampled(original: Mesh, n: int, name: str) -> Mesh:
 
 
 def resampled_mesh_main(snakemake) -> None:
-    """Rule resampled_mesh: ``<data set>-sub<n>``, the data set resampled to about n vertices
-    (params: laplacian, the kind it carries)."""
+    """Rule resampled_mesh: ``<mesh>-sub<n>``, the prepared mesh ``input[0]`` resampled to about n
+    vertices (with the Laplacian kind it carries)."""
     start_log(snakemake)
     base, n = snakemake.wildcards.base, int(snakemake.wildcards.n)
-    original = load_mesh(base, laplacian=snakemake.params.laplacian)
+    original = load_saved_mesh(snakemake.input[0])
     mesh = resampled(original, n, f"{base}-sub{n}")
     save_mesh(snakemake.output[0], mesh)
     log.info("%d vertices, area %.6g (%s: %.6g)", mesh.n_vertices, mesh.area, base, original.area)
