@@ -2,19 +2,27 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: reproduce test smoke report-check paper lint report slurm-start slurm-stop slurm-check fresh-clone-check
+.PHONY: reproduce test smoke report-check paper lint lock report slurm-start slurm-stop slurm-check fresh-clone-check
 
-$(VENV)/.installed: pyproject.toml
+# Every package from requirements.lock (exact versions and their hashes), then msk itself without
+# dependencies, built by the locked setuptools.
+$(VENV)/.installed: requirements.lock pyproject.toml
 	@ldconfig -p | grep -q 'libGL.so.1 ' || (apt-get update -qq && apt-get install -y -qq libgl1)
 	@command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium)
 	python3 -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev]'
+	$(BIN)/pip install -q --require-hashes -r requirements.lock
+	$(BIN)/pip install -q --no-deps --no-build-isolation -e .
 	touch $@
 
-$(VENV)/.installed-cluster: $(VENV)/.installed
-	$(BIN)/pip install -q -e '.[dev,cluster]'
-	touch $@
+# requirements.lock from pyproject.toml (its dependencies, the dev and cluster extras) by uv in a
+# scratch venv, for Python 3.11 on Linux x86_64 with glibc 2.36 (pymeshlab's wheels need 2.35).
+# Versions already in the lock are kept; LOCK_FLAGS=--upgrade takes the newest ones.
+UV := uv==0.13.15
+lock:                           ## refresh requirements.lock after a change of pyproject.toml's dependencies
+	tmp=$$(mktemp -d) && python3 -m venv $$tmp && $$tmp/bin/pip install -q '$(UV)' && \
+	$$tmp/bin/uv pip compile pyproject.toml --extra dev --extra cluster --generate-hashes \
+		--python-version 3.11 --python-platform x86_64-manylinux_2_36 --custom-compile-command 'make lock' \
+		$(LOCK_FLAGS) -o requirements.lock; status=$$?; rm -rf $$tmp; exit $$status
 
 # Without its work folder (a fresh clone) a run regenerates everything, --forceall: Snakemake would
 # otherwise keep the committed results, whose inputs (the cached kernels in work/) it does not
@@ -54,7 +62,7 @@ slurm-start:
 slurm-stop:
 	bash cluster/slurm-stop.sh
 
-slurm-check: $(VENV)/.installed-cluster
+slurm-check: $(VENV)/.installed
 	bash cluster/slurm-check.sh
 
 # Opt-in, not in CI (about 40 minutes): CI, make smoke five times, --cores 1 and make reproduce on
