@@ -57,6 +57,7 @@ rule report:
         claims=report(f"{RESULTS}/claims.csv", caption="report/claims.rst", category="Claims"),
         report=f"{RESULTS}/report.md",
     params:
+        code=CODE["experiments/report.py"],
         results=lambda wildcards, output: os.path.dirname(output.report),
         figures=figures_dir,
     log:
@@ -79,6 +80,7 @@ rule html_report:
     output:
         page=f"{RESULTS}/index.html",
     params:
+        code=CODE["experiments/html_report.py"],
         results=lambda wildcards, output: os.path.dirname(output.page),
         figures=figures_dir,
         captions=lambda wildcards, input: os.path.dirname(input.captions[0]),
@@ -98,6 +100,7 @@ rule provenance:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",
     params:
+        code=CODE["experiments/provenance.py"],
         config=config,
     log:
         f"{LOGS}/provenance.log",
@@ -115,6 +118,7 @@ rule check_verdicts:
     output:
         f"{RESULTS}/verdict_check.txt",
     params:
+        code=CODE["experiments/check_verdicts.py"],
         unchecked=config["verdicts_unchecked"],
     log:
         f"{LOGS}/check_verdicts.log",

@@ -24,6 +24,7 @@ rule interpolation:
         figure=report(f"{FIGURES}/figure7.png", caption="../report/figure7.rst",
                       category="Applications", subcategory="Interpolation (C13)"),
     params:
+        code=CODE["experiments/interpolation.py"],
         cfg=APP["interpolation"],
         seed=APP["seed"],
         size=config["render"]["size"],
@@ -45,6 +46,7 @@ rule app_meshes:
         csv=f"{RESULTS}/correspondence_meshes.csv",
         md=f"{RESULTS}/correspondence_meshes.md",
     params:
+        code=CODE["experiments/app_meshes.py"],
         cfg=APP_CORR | {"seed": APP["seed"]},
         names=APP_SHAPES,
         pairs=[(s, t) for _, s, t in APP_PAIRS],
@@ -68,6 +70,7 @@ rule app_descriptors:
         shape="|".join(APP_SHAPES),
         descriptor="|".join(APP_KINDS),
     params:
+        code=CODE["experiments/app_descriptors.py"],
         source=lambda w: APP_SOURCE[w.shape],
         n_scales=APP_CORR["n_scales"],
         solver=config["solver"],
@@ -94,6 +97,7 @@ rule app_correspondence:
                       caption="../report/correspondence_curves.rst", category="Applications",
                       subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/app_correspondence.py"],
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,
         pairs=APP_PAIRS,
@@ -121,6 +125,7 @@ rule figure8:
         figure=report(f"{FIGURES}/figure8.png", caption="../report/figure8.rst",
                       category="Applications", subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/figure8.py"],
         shape=APP["separation"]["shape"],
         kinds=APP_KINDS,
         points=APP["separation"]["points"],
@@ -145,6 +150,7 @@ rule figure9:
         report(f"{FIGURES}/figure9.png", caption="../report/figure9.rst", category="Applications",
                   subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/figure9.py"],
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,
         pairs=[(s, t) for _, s, t in APP_PAIRS if t in (f"human-pose-{APP['figure9_pose']}",

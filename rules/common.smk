@@ -1,4 +1,13 @@
 # Helpers shared by the rule files (the Snakefile includes this first; rules stay in rules/*.smk).
+from msk.repro.workflow import code_hashes
+
+# The code each job runs, hashed once (its script and the msk modules that imports) by the script's path from
+# the repository. A rule running msk gives it as params code=CODE[...], so editing a module reruns just the
+# rules whose scripts import it (Snakemake's params trigger).
+CODE = {os.path.relpath(script, workflow.basedir): digest for script, digest in code_hashes(
+    [*glob.glob(os.path.join(workflow.basedir, "experiments", "*.py")),
+     os.path.join(workflow.basedir, "benchmarks", "bench_solvers.py")],
+    os.path.join(workflow.basedir, "msk")).items()}
 
 
 def kernel_file(mesh, kind, scale, y=None):

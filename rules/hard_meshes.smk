@@ -15,6 +15,7 @@ rule hard_meshes:
         csv=f"{RESULTS}/hard_meshes.csv",
         md=f"{RESULTS}/hard_meshes.md",
     params:
+        code=CODE["experiments/hard_meshes.py"],
         cfg=HARD,
     log:
         f"{LOGS}/hard_meshes.log",

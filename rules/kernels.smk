@@ -23,6 +23,7 @@ rule prepare_mesh:
     output:
         f"{WORK}/meshes/{{name}}.npz",
     params:
+        code=CODE["experiments/prepare_mesh.py"],
         laplacian=config["laplacian"],
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
@@ -39,6 +40,8 @@ rule datasets_table:
     output:
         csv=f"{RESULTS}/datasets.csv",
         md=f"{RESULTS}/datasets.md",
+    params:
+        code=CODE["experiments/datasets_table.py"],
     log:
         f"{LOGS}/datasets_table.log",
     conda:
@@ -54,6 +57,7 @@ rule gallery:
     output:
         report(f"{FIGURES}/gallery.png", caption="../report/gallery.rst", category="Data sets"),
     params:
+        code=CODE["experiments/gallery.py"],
         size=config["render"]["size"],
     log:
         f"{LOGS}/gallery.log",
@@ -70,6 +74,7 @@ rule kernel:
     output:
         f"{WORK}/kernels/{{mesh}}/{{kind}}_y{{y}}_s{{scale}}.npz",
     params:
+        code=CODE["experiments/kernel.py"],
         solver=config["solver"],
     log:
         f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
@@ -89,6 +94,7 @@ rule figure1:
                       subcategory="Support (C1, C4)"),
         csv=f"{RESULTS}/figure1_supports.csv",
     params:
+        code=CODE["experiments/figure1.py"],
         size=config["render"]["size"],
     log:
         f"{LOGS}/figure1.log",
@@ -106,6 +112,7 @@ rule figure2:
         csv=f"{RESULTS}/figure2_1d.csv",
         md=f"{RESULTS}/figure2_1d.md",
     params:
+        code=CODE["experiments/figure2.py"],
         cfg=config["figure2"],
     log:
         f"{LOGS}/figure2.log",
@@ -128,6 +135,7 @@ rule figure4:
     wildcard_constraints:
         mesh="|".join(FIG4["meshes"]),
     params:
+        code=CODE["experiments/figure4.py"],
         size=config["render"]["size"],
         scales=FIG4["scales"],
     log:
@@ -146,6 +154,7 @@ rule limits:
         csv=f"{RESULTS}/limits.csv",
         md=f"{RESULTS}/limits.md",
     params:
+        code=CODE["experiments/limits.py"],
         cfg=config["limits"],
         centres=CENTRES,
     log:
@@ -164,6 +173,7 @@ rule solver_agreement:
         csv=f"{RESULTS}/solver_agreement.csv",
         md=f"{RESULTS}/solver_agreement.md",
     params:
+        code=CODE["experiments/solver_agreement.py"],
         cfg=config["solver_agreement"],
         centres=CENTRES,
     log:
@@ -181,6 +191,7 @@ rule support_growth:
     output:
         csv=f"{RESULTS}/support_growth.csv",
     params:
+        code=CODE["experiments/support_growth.py"],
         cfg=config["support_growth"],
         centres=CENTRES,
         solver=config["solver"],

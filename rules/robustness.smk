@@ -22,6 +22,7 @@ rule resampled_mesh:
         base=r"[a-z0-9]+",
         n=r"\d+",
     params:
+        code=CODE["experiments/robustness_resample.py"],
         laplacian=config["laplacian"],
     log:
         f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
@@ -44,6 +45,7 @@ rule robustness_variant:
         csv=f"{WORK}/robustness/{{experiment}}/{{variant}}.csv",
         family=f"{WORK}/robustness/{{experiment}}/{{variant}}.npz",
     params:
+        code=CODE["experiments/robustness_variant.py"],
         shard=lambda wc: SHARDS[wc.experiment, wc.variant],
     log:
         f"{LOGS}/robustness_variant/{{experiment}}_{{variant}}.log",
@@ -62,6 +64,8 @@ rule robustness_table:
         md=f"{RESULTS}/robustness_{{experiment}}.md",
         plot=report(f"{FIGURES}/robustness_{{experiment}}.png", caption="../report/robustness.rst",
                     category="Robustness", subcategory="{experiment}"),
+    params:
+        code=CODE["experiments/robustness_table.py"],
     log:
         f"{LOGS}/robustness_table/{{experiment}}.log",
     conda:
@@ -83,6 +87,7 @@ rule figure5:
         report(f"{FIGURES}/figure5.png", caption="../report/figure5.rst", category="Robustness",
                subcategory="Figure 5 (C5, C6, C8)"),
     params:
+        code=CODE["experiments/figure5.py"],
         panels=ROB["figure5"],
         size=config["render"]["size"],
     log:

@@ -25,6 +25,7 @@ rule table1_time:
     wildcard_constraints:
         n=r"\d+",
     params:
+        code=CODE["experiments/table1_time.py"],
         cfg=T1,
         laplacian=config["laplacian"],
     log:
@@ -47,6 +48,7 @@ rule table1_gather:
         figure=report(f"{FIGURES}/table1_loglog.png", caption="../report/table1.rst", category="Timing",
                         subcategory="Table 1 (C11)"),
     params:
+        code=CODE["experiments/table1_gather.py"],
         cap=T1["cap_seconds"],
     log:
         f"{LOGS}/table1_gather.log",
@@ -67,6 +69,7 @@ rule figure6:
         summary=f"{RESULTS}/figure6_summary.csv",
         md=f"{RESULTS}/figure6.md",
     params:
+        code=CODE["experiments/figure6.py"],
         cfg=FIG6,
         size=config["render"]["size"],
     log:
@@ -83,6 +86,7 @@ rule bench_solvers:
         csv=f"{RESULTS}/bench_solvers.csv",
         md=f"{RESULTS}/bench_solvers.md",
     params:
+        code=CODE["benchmarks/bench_solvers.py"],
         out=f"{WORK}/bench_solvers",
         python=sys.executable,
     log:

@@ -1,9 +1,15 @@
-"""msk.repro.workflow: the CI check that claim verdicts do not regress, and a rule's BLAS threads."""
+"""msk.repro.workflow: the CI check that claim verdicts do not regress, a rule's BLAS threads, and the
+hash of the code a rule runs."""
+
+import shutil
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from msk.repro.workflow import start_log, verdict_regressions
+from msk.repro.workflow import code_hashes, start_log, verdict_regressions
+
+REPO = Path(__file__).parents[1]
 
 
 def claims(**verdicts):
@@ -46,3 +52,51 @@ def test_a_rule_computes_with_one_blas_thread(tmp_path):
     start_log(SimpleNamespace(log=[tmp_path / "rule.log"], rule="a_rule"))
     blas = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
     assert blas and all(n == 1 for n in blas)
+
+
+def write_tree(root):
+    """A package ``pkg`` and a script that imports some of it (one import inside a function, one
+    relative), a module nothing imports and a file outside the package."""
+    files = {"script.py": "from pkg.a import f\n", "pkg/__init__.py": "", "notes.txt": "",
+             "pkg/a.py": "def f():\n    from pkg import b\n", "pkg/b.py": "from .sub import d\n",
+             "pkg/sub/__init__.py": "", "pkg/sub/d.py": "X = 1\n", "pkg/c.py": "Y = 2\n"}
+    for name, text in files.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(text)
+
+
+def test_the_code_hash_follows_the_imported_modules_only(tmp_path):
+    write_tree(tmp_path)
+    def digest():
+        return code_hashes([tmp_path / "script.py"], tmp_path / "pkg")[str(tmp_path / "script.py")]
+    first = digest()
+    assert len(first) == 64 and digest() == first
+    for name in ("pkg/c.py", "notes.txt"):   # imported by nothing, outside the package
+        (tmp_path / name).write_text("changed = True\n")
+        assert digest() == first, name
+    for name in ("pkg/sub/d.py", "pkg/__init__.py", "pkg/sub/__init__.py", "script.py"):
+        before = digest()
+        (tmp_path / name).write_text((tmp_path / name).read_text() + "# edited\n")
+        assert digest() != before, name
+
+
+def test_the_code_hash_is_the_same_for_a_copy_elsewhere(tmp_path):
+    write_tree(tmp_path / "a")
+    write_tree(tmp_path / "b" / "deeper")
+    hashes = [code_hashes([root / "script.py"], root / "pkg")[str(root / "script.py")]
+              for root in (tmp_path / "a", tmp_path / "b" / "deeper")]
+    assert hashes[0] == hashes[1]
+
+
+def test_the_kernel_rule_reruns_for_the_solver_and_not_for_the_report(tmp_path):
+    shutil.copytree(REPO / "msk", tmp_path / "msk", ignore=shutil.ignore_patterns("__pycache__"))
+    script = shutil.copy(REPO / "experiments" / "kernel.py", tmp_path)
+    def digest():
+        return code_hashes([script], tmp_path / "msk")[script]
+    first = digest()
+    with open(tmp_path / "msk" / "repro" / "report.py", "a") as fh:
+        fh.write("# edited\n")
+    assert digest() == first
+    with open(tmp_path / "msk" / "local.py", "a") as fh:
+        fh.write("# edited\n")
+    assert digest() != first

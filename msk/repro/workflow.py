@@ -1,7 +1,10 @@
-"""Helpers shared by the workflow's scripts (``experiments/``): logging, atomic tables, provenance."""
+"""Helpers shared by the workflow's scripts (``experiments/``): logging, atomic tables, provenance;
+the hash of the code a rule runs."""
 
 from __future__ import annotations
 
+import ast
+import hashlib
 import json
 import logging
 import os
@@ -169,3 +172,58 @@ def verdict_regressions(baseline, current, unchecked=()) -> list[str]:
     return [f"{cid}: {was!r} in the baseline, {now.get(cid, 'not measured')!r} now"
             for cid, was in zip(baseline["id"], baseline["verdict"], strict=True)
             if cid not in unchecked and rank[now.get(cid, "not measured")] > rank[was]]
+
+
+def code_hashes(scripts, package) -> dict[str, str]:
+    """SHA-256 of each script and of the modules of ``package`` (a folder, e.g. ``msk/``) that it
+    imports, directly or through one another, by script as given: a rule's ``params: code``, so that
+    a change to the code it runs reruns it (Snakemake's params trigger) and a change elsewhere does not.
+
+    Imports are read from the sources: every ``import`` statement, also inside functions, and the
+    packages above each module (their ``__init__.py``); a module imported by a name built at run time
+    (``importlib``) is not seen. Each module counts by its path from ``package``'s parent and its bytes.
+    """
+    package = Path(package).resolve()
+    names, digests = {}, {}   # of each file, read once for all scripts
+    hashes = {}
+    for script in scripts:
+        modules, todo = set(), [Path(script).resolve()]
+        while todo:
+            file = todo.pop()
+            if file not in names:
+                names[file] = _imported_names(file, package)
+            for name in names[file]:
+                for depth in range(1, len(name) + 1):       # msk.a.b runs msk, msk.a and msk.a.b
+                    module = _module_file(package, name[1:depth])
+                    if module is not None and module not in modules:
+                        modules.add(module)
+                        todo.append(module)
+        digest = hashlib.sha256(Path(script).read_bytes())
+        for module in sorted(modules):
+            if module not in digests:
+                digests[module] = hashlib.sha256(module.read_bytes()).digest()
+            digest.update(f"{module.relative_to(package.parent).as_posix()}\0".encode() + digests[module])
+        hashes[str(script)] = digest.hexdigest()
+    return hashes
+
+
+def _imported_names(file: Path, package: Path) -> tuple[tuple[str, ...], ...]:
+    """The dotted names under ``package`` that ``file`` imports (relative imports made absolute)."""
+    inside = file.is_relative_to(package)
+    here = (package.name, *file.relative_to(package).parent.parts) if inside else ()
+    names = []
+    for node in ast.walk(ast.parse(file.read_bytes(), filename=str(file))):
+        if isinstance(node, ast.Import):
+            names += [tuple(alias.name.split(".")) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and (node.level == 0 or inside):
+            base = here[:len(here) - node.level + 1] if node.level else ()
+            module = base + tuple(node.module.split(".") if node.module else ())
+            names += [module] + [module + (alias.name,) for alias in node.names]
+    return tuple(name for name in names if name and name[0] == package.name)
+
+
+def _module_file(package: Path, parts: tuple[str, ...]) -> Path | None:
+    """The source of module ``package.<parts>``: ``<parts>.py`` or ``<parts>/__init__.py``, if any."""
+    base = package.joinpath(*parts)
+    candidates = (base.with_suffix(".py"), base / "__init__.py") if parts else (base / "__init__.py",)
+    return next((file for file in candidates if file.is_file()), None)
