@@ -26,6 +26,7 @@ wildcard_constraints:
 
 
 include: "rules/common.smk"
+include: "rules/downloads.smk"
 
 
 PRODUCTS = []  # every table and figure of the run; each rules/*.smk adds its own

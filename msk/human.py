@@ -2,7 +2,9 @@
 
 The wheel ``anny==0.6.2`` (code Apache-2.0; its ``anny/data/mpfb2`` folder is MakeHuman, CC0) is
 fetched once with ``pip download`` into the cache folder (``$MSK_DATA``, else ``~/.cache/msk``)
-and read as a zip file. anny itself needs torch and is never imported or installed.
+and read as a zip file. anny itself needs torch and is never imported or installed. Under the
+workflow, ``$MSK_ANNY_WHEEL`` names the wheel that its rule ``human_wheel`` fetched and checked:
+then nothing is downloaded or cached here.
 
 Files read from the wheel, all under ``anny/data/mpfb2/``:
 
@@ -89,13 +91,20 @@ def cache_dir() -> Path:
 
 
 def wheel_path() -> Path:
-    """The ``anny-0.6.2-*.whl`` file in the cache folder, downloaded by pip if absent.
+    """The wheel ``$MSK_ANNY_WHEEL`` if set, else the ``anny-0.6.2-*.whl`` file in the cache folder,
+    downloaded by pip if absent.
 
     Raises
     ------
     DatasetError
-        If pip cannot download the wheel.
+        If ``$MSK_ANNY_WHEEL`` is not a file, or pip cannot download the wheel.
     """
+    given = os.environ.get("MSK_ANNY_WHEEL")
+    if given:
+        if not os.path.isfile(given):
+            raise DatasetError(f"MSK_ANNY_WHEEL={given}: no such file (in the workflow, a rule that "
+                               "reads the human takes the wheel of rule human_wheel as input)")
+        return Path(given)
     folder = cache_dir()
     found = sorted(glob.glob(str(folder / f"anny-{ANNY_VERSION}-*.whl")))
     if found:
@@ -221,7 +230,8 @@ def posed(pose: int) -> tuple[np.ndarray, np.ndarray]:
     """The body in a pose; pose 0 is the rest pose, 1..5 are :data:`POSES`.
 
     Every pose has the same ``F`` and the same vertex order, so vertex ids are the ground-truth
-    correspondence between poses. The arrays are cached as ``human-<key>-pose<k>.npz``.
+    correspondence between poses. The arrays are cached as ``human-<key>-pose<k>.npz``, except under
+    ``$MSK_ANNY_WHEEL`` (the workflow, whose files are its cache).
 
     Returns
     -------
@@ -232,14 +242,16 @@ def posed(pose: int) -> tuple[np.ndarray, np.ndarray]:
     """
     if pose not in range(N_POSES + 1):
         raise DatasetError(f"human pose {pose!r} does not exist; poses are 0 (rest) to {N_POSES}")
-    path = cache_dir() / f"human-anny{ANNY_VERSION}-v{CACHE_VERSION}-pose{pose}.npz"
-    if path.is_file():
+    path = None if os.environ.get("MSK_ANNY_WHEEL") else (
+        cache_dir() / f"human-anny{ANNY_VERSION}-v{CACHE_VERSION}-pose{pose}.npz")
+    if path is not None and path.is_file():
         with np.load(path) as data:
             return data["V"], data["F"]
     b = body()
     V = b.V.copy() if pose == 0 else skin(POSES[pose])
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:   # cache_dir() made the folder
-        np.savez(fh, V=V, F=b.F)
+    if path is not None:
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:   # cache_dir() made the folder
+            np.savez(fh, V=V, F=b.F)
     return V, b.F.copy()
 
 

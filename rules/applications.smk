@@ -18,6 +18,8 @@ PRODUCTS += [
 
 rule interpolation:
     """C13: anchors reproduced, error against z on a sphere as m grows, conditioning; Figure 7."""
+    input:
+        human=human_input(APP["interpolation"]["figure"]["mesh"].startswith("human")),
     output:
         csv=f"{RESULTS}/interpolation.csv",
         md=f"{RESULTS}/interpolation.md",
@@ -40,6 +42,8 @@ rule interpolation:
 
 rule app_meshes:
     """The correspondence pairs (human rest/poses, a shape and its bent copy) and landmarks."""
+    input:
+        human=human_input(bool(APP_CORR["poses"]) or APP_SECOND.startswith("human")),
     output:
         meshes=[app_mesh(s) for s in APP_SHAPES],
         landmarks=f"{APP_DIR}/landmarks.json",

@@ -1,4 +1,5 @@
 # Helpers shared by the rule files (the Snakefile includes this first; rules stay in rules/*.smk).
+from msk.human import ANNY_VERSION
 from msk.repro.workflow import code_hashes
 
 # The code each job runs, hashed once (its script and the msk modules that imports) by the script's path from
@@ -21,3 +22,14 @@ def figures_dir(wildcards, input):
     if not folders:
         raise ValueError("no figure (.png) among the inputs")
     return os.path.commonpath(folders)
+
+
+# The anny wheel holding the human (msk/human.py), downloaded by rule human_wheel (rules/downloads.smk).
+# msk.human reads this file in every job, and neither downloads nor caches anything itself.
+HUMAN_WHEEL = f"{WORK}/downloads/anny-{ANNY_VERSION}-py3-none-any.whl"
+os.environ.update(MSK_ANNY_WHEEL=HUMAN_WHEEL)
+
+
+def human_input(needed):
+    """The anny wheel as an input of a job that reads the human (``needed``), else nothing."""
+    return [HUMAN_WHEEL] if needed else []

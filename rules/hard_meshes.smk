@@ -11,6 +11,8 @@ PRODUCTS += [
 
 rule hard_meshes:
     """Every kernel, solver and application on each mesh of the corpus, each call under a cap."""
+    input:
+        human=human_input(any(m.startswith("human") for m in HARD["meshes"])),
     output:
         csv=f"{RESULTS}/hard_meshes.csv",
         md=f"{RESULTS}/hard_meshes.md",

@@ -20,6 +20,8 @@ PRODUCTS += [
 
 rule prepare_mesh:
     """Load a data set by name with the run's Laplacian, validate it and store its arrays."""
+    input:
+        human=lambda w: human_input(w.name.startswith("human")),
     output:
         f"{WORK}/meshes/{{name}}.npz",
     params:

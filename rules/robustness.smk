@@ -16,6 +16,8 @@ wildcard_constraints:
 
 rule resampled_mesh:
     """<data set>-sub<n>: the data set subdivided (midpoint) past n vertices, then decimated to n."""
+    input:
+        human=lambda w: human_input(w.base == "human"),
     output:
         f"{WORK}/meshes/{{base}}-sub{{n}}.npz",
     wildcard_constraints:
@@ -41,6 +43,7 @@ rule robustness_variant:
     input:
         mesh=lambda wc: f"{WORK}/meshes/{SHARDS[wc.experiment, wc.variant]['mesh']}.npz",
         references=lambda wc: _references(SHARDS[wc.experiment, wc.variant]),
+        human=lambda wc: human_input(SHARDS[wc.experiment, wc.variant]["variant"]["type"] == "pose"),
     output:
         csv=f"{WORK}/robustness/{{experiment}}/{{variant}}.csv",
         family=f"{WORK}/robustness/{{experiment}}/{{variant}}.npz",

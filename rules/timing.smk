@@ -20,6 +20,8 @@ if config["bench_solvers"]:
 
 rule table1_time:
     """Every Table 1 method on one mesh (one shape at about n vertices), all in this one job."""
+    input:
+        human=lambda w: human_input(w.shape.startswith("human")),
     output:
         f"{WORK}/table1/{{shape}}_{{n}}.csv",
     wildcard_constraints:

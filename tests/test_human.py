@@ -213,3 +213,24 @@ def test_failed_download_raises_a_one_line_dataset_error(tmp_path, monkeypatch):
     assert f"anny=={human.ANNY_VERSION}" in message and str(tmp_path) in message
     assert "MSK_DATA" in message and f"anny-{human.ANNY_VERSION}-*.whl" in message
     assert not list(tmp_path.glob("*.whl"))
+
+
+def test_the_workflows_wheel_is_read_as_given_and_nothing_is_cached(tmp_path, monkeypatch):
+    given = tmp_path / "downloads" / human.wheel_path().name
+    given.parent.mkdir()
+    given.symlink_to(human.wheel_path())
+    monkeypatch.setenv("MSK_ANNY_WHEEL", str(given))
+    monkeypatch.setenv("MSK_DATA", str(tmp_path / "cache"))
+    human.body.cache_clear()
+    assert human.wheel_path() == given
+    V, F = human.posed(3)
+    np.testing.assert_array_equal(V, human.skin(human.POSES[3]))
+    assert F.shape == (26756, 3) and not (tmp_path / "cache").exists()
+
+
+def test_a_missing_workflow_wheel_is_an_error_and_nothing_is_downloaded(tmp_path, monkeypatch):
+    monkeypatch.setenv("MSK_ANNY_WHEEL", str(tmp_path / "absent.whl"))
+    monkeypatch.setenv("MSK_DATA", str(tmp_path / "cache"))
+    with pytest.raises(DatasetError, match="rule human_wheel"):
+        human.wheel_path()
+    assert not (tmp_path / "cache").exists()
