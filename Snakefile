@@ -39,6 +39,19 @@ include: "rules/timing.smk"
 include: "rules/hard_meshes.smk"
 
 
+# These run where snakemake runs, not as cluster jobs: gathering tables, the report and the provenance, each
+# seconds long and reading only the other jobs' outputs (and the download: rules/downloads.smk).
+localrules:
+    all,
+    report,
+    html_report,
+    provenance,
+    check_verdicts,
+    datasets_table,
+    robustness_table,
+    table1_gather,
+
+
 rule all:
     default_target: True
     input:

@@ -32,6 +32,11 @@ rule interpolation:
         size=config["render"]["size"],
         laplacian=config["laplacian"],
     threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/interpolation.tsv",
     log:
         f"{LOGS}/interpolation.log",
     conda:
@@ -55,6 +60,12 @@ rule app_meshes:
         names=APP_SHAPES,
         pairs=[(s, t) for _, s, t in APP_PAIRS],
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
+    benchmark:
+        f"{WORK}/benchmarks/app_meshes.tsv",
     log:
         f"{LOGS}/app_meshes.log",
     conda:
@@ -79,6 +90,11 @@ rule app_descriptors:
         n_scales=APP_CORR["n_scales"],
         solver=config["solver"],
     threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/app_descriptors/{{shape}}_{{descriptor}}.tsv",
     log:
         f"{LOGS}/app_descriptors/{{shape}}_{{descriptor}}.log",
     conda:
@@ -109,6 +125,12 @@ rule app_correspondence:
         landmarks=APP_CORR["landmarks"],
         sample=APP_CORR["sample"],
         seed=APP["seed"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/app_correspondence.tsv",
     log:
         f"{LOGS}/app_correspondence.log",
     conda:
@@ -136,6 +158,10 @@ rule figure8:
         close=APP["separation"]["close"],
         seed=APP["seed"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure8.log",
     conda:
@@ -162,6 +188,10 @@ rule figure9:
         kinds=APP_KINDS,
         landmarks=min(APP_CORR["landmarks"]),
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure9.log",
     conda:

@@ -19,6 +19,12 @@ rule hard_meshes:
     params:
         code=CODE["experiments/hard_meshes.py"],
         cfg=HARD,
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=240,
+    benchmark:
+        f"{WORK}/benchmarks/hard_meshes.tsv",
     log:
         f"{LOGS}/hard_meshes.log",
     conda:

@@ -27,6 +27,10 @@ rule prepare_mesh:
     params:
         code=CODE["experiments/prepare_mesh.py"],
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
     conda:
@@ -61,6 +65,10 @@ rule gallery:
     params:
         code=CODE["experiments/gallery.py"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/gallery.log",
     conda:
@@ -78,6 +86,12 @@ rule kernel:
     params:
         code=CODE["experiments/kernel.py"],
         solver=config["solver"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.tsv",
     log:
         f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
     conda:
@@ -98,6 +112,10 @@ rule figure1:
     params:
         code=CODE["experiments/figure1.py"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure1.log",
     conda:
@@ -116,6 +134,10 @@ rule figure2:
     params:
         code=CODE["experiments/figure2.py"],
         cfg=config["figure2"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure2.log",
     conda:
@@ -140,6 +162,10 @@ rule figure4:
         code=CODE["experiments/figure4.py"],
         size=config["render"]["size"],
         scales=FIG4["scales"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure4/{{mesh}}.log",
     conda:
@@ -159,6 +185,12 @@ rule limits:
         code=CODE["experiments/limits.py"],
         cfg=config["limits"],
         centres=CENTRES,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/limits.tsv",
     log:
         f"{LOGS}/limits.log",
     conda:
@@ -178,6 +210,12 @@ rule solver_agreement:
         code=CODE["experiments/solver_agreement.py"],
         cfg=config["solver_agreement"],
         centres=CENTRES,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/solver_agreement.tsv",
     log:
         f"{LOGS}/solver_agreement.log",
     conda:
@@ -197,6 +235,12 @@ rule support_growth:
         cfg=config["support_growth"],
         centres=CENTRES,
         solver=config["solver"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/support_growth.tsv",
     log:
         f"{LOGS}/support_growth.log",
     conda:

@@ -26,6 +26,12 @@ rule resampled_mesh:
     params:
         code=CODE["experiments/robustness_resample.py"],
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/resampled_mesh/{{base}}-sub{{n}}.tsv",
     log:
         f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
     conda:
@@ -50,6 +56,12 @@ rule robustness_variant:
     params:
         code=CODE["experiments/robustness_variant.py"],
         shard=lambda wc: SHARDS[wc.experiment, wc.variant],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/robustness_variant/{{experiment}}_{{variant}}.tsv",
     log:
         f"{LOGS}/robustness_variant/{{experiment}}_{{variant}}.log",
     conda:
@@ -93,6 +105,10 @@ rule figure5:
         code=CODE["experiments/figure5.py"],
         panels=ROB["figure5"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure5.log",
     conda:

@@ -30,6 +30,13 @@ rule table1_time:
         code=CODE["experiments/table1_time.py"],
         cfg=T1,
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=120,
+        slurm_extra="--exclusive",
+    benchmark:
+        f"{WORK}/benchmarks/table1_time/{{shape}}_{{n}}.tsv",
     log:
         f"{LOGS}/table1_time/{{shape}}_{{n}}.log",
     conda:
@@ -74,6 +81,12 @@ rule figure6:
         code=CODE["experiments/figure6.py"],
         cfg=FIG6,
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/figure6.tsv",
     log:
         f"{LOGS}/figure6.log",
     conda:
@@ -91,6 +104,13 @@ rule bench_solvers:
         code=CODE["benchmarks/bench_solvers.py"],
         out=f"{WORK}/bench_solvers",
         python=sys.executable,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=180,
+        slurm_extra="--exclusive",
+    benchmark:
+        f"{WORK}/benchmarks/bench_solvers.tsv",
     log:
         f"{LOGS}/bench_solvers.log",
     conda:
