@@ -27,16 +27,16 @@ lock:                           ## refresh requirements.lock after a change of p
 # Without its work folder (a fresh clone) a run regenerates everything, --forceall: Snakemake would
 # otherwise keep the committed results, whose inputs (the cached kernels in work/) it does not
 # rebuild. With the work folder (an interrupted or earlier run) it redoes only what is missing or
-# out of date.
+# out of date, and the jobs an interruption left incomplete (--rerun-incomplete: else Snakemake stops on them).
 reproduce: $(VENV)/.installed   ## the reproduction workflow, default config, then its HTML report
-	$(BIN)/snakemake --cores 2 $(if $(wildcard work/kernels),,--forceall) --report results/report.html --report-after-run
+	$(BIN)/snakemake --cores 2 --rerun-incomplete $(if $(wildcard work/kernels),,--forceall) --report results/report.html --report-after-run
 
 paper: $(VENV)/.installed       ## the paper-scale config (config/paper.yaml), then its HTML report
-	$(BIN)/snakemake --cores 2 --configfile config/paper.yaml $(if $(wildcard work/paper/kernels),,--forceall) \
+	$(BIN)/snakemake --cores 2 --rerun-incomplete --configfile config/paper.yaml $(if $(wildcard work/paper/kernels),,--forceall) \
 		--report results/paper/report.html --report-after-run
 
 smoke: $(VENV)/.installed       ## every rule, small sizes, into a scratch folder (work/smoke), and its HTML report
-	$(BIN)/snakemake --cores 2 --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run
+	$(BIN)/snakemake --cores 2 --rerun-incomplete --configfile config/smoke.yaml --report work/smoke/results/report.html --report-after-run
 
 # The smoke run's page (work/smoke/results/index.html) in headless Chromium: fails if it is missing.
 report-check: $(VENV)/.installed  ## the browser test of the reader's page of the last smoke run
