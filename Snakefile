@@ -28,6 +28,7 @@ wildcard_constraints:
 
 
 include: "rules/common.smk"
+include: "rules/downloads.smk"
 
 
 PRODUCTS = []  # every table and figure of the run; each rules/*.smk adds its own
@@ -40,6 +41,19 @@ include: "rules/timing.smk"
 include: "rules/hard_meshes.smk"
 include: "rules/graphs.smk"
 include: "rules/point_clouds.smk"
+
+
+# These run where snakemake runs, not as cluster jobs: gathering tables, the report and the provenance, each
+# seconds long and reading only the other jobs' outputs (and the download: rules/downloads.smk).
+localrules:
+    all,
+    report,
+    html_report,
+    provenance,
+    check_verdicts,
+    datasets_table,
+    robustness_table,
+    table1_gather,
 
 
 rule all:
@@ -62,6 +76,7 @@ rule report:
         beyond=f"{RESULTS}/beyond.csv",
         report=f"{RESULTS}/report.md",
     params:
+        code=CODE["experiments/report.py"],
         results=lambda wildcards, output: os.path.dirname(output.report),
         figures=figures_dir,
     log:
@@ -86,6 +101,7 @@ rule html_report:
     output:
         page=f"{RESULTS}/index.html",
     params:
+        code=CODE["experiments/html_report.py"],
         results=lambda wildcards, output: os.path.dirname(output.page),
         figures=figures_dir,
         captions=lambda wildcards, input: os.path.dirname(input.captions[0]),
@@ -107,6 +123,7 @@ rule provenance:
         figures=f"{FIGURES}/provenance.json",
         manifest=f"{RESULTS}/manifest.csv",
     params:
+        code=CODE["experiments/provenance.py"],
         config=config,
         previous=f"{WORK}/manifest.csv",
     log:
@@ -125,6 +142,7 @@ rule check_verdicts:
     output:
         f"{RESULTS}/verdict_check.txt",
     params:
+        code=CODE["experiments/check_verdicts.py"],
         unchecked=config["verdicts_unchecked"],
     log:
         f"{LOGS}/check_verdicts.log",

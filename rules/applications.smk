@@ -18,17 +18,25 @@ PRODUCTS += [
 
 rule interpolation:
     """C13: anchors reproduced, error against z on a sphere as m grows, conditioning; Figure 7."""
+    input:
+        human=human_input(APP["interpolation"]["figure"]["mesh"].startswith("human")),
     output:
         csv=f"{RESULTS}/interpolation.csv",
         md=f"{RESULTS}/interpolation.md",
         figure=report(f"{FIGURES}/figure7.png", caption="../report/figure7.rst",
                       category="Applications", subcategory="Interpolation (C13)"),
     params:
+        code=CODE["experiments/interpolation.py"],
         cfg=APP["interpolation"],
         seed=APP["seed"],
         size=config["render"]["size"],
         laplacian=config["laplacian"],
     threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/interpolation.tsv",
     log:
         f"{LOGS}/interpolation.log",
     conda:
@@ -39,16 +47,25 @@ rule interpolation:
 
 rule app_meshes:
     """The correspondence pairs (human rest/poses, a shape and its bent copy) and landmarks."""
+    input:
+        human=human_input(bool(APP_CORR["poses"]) or APP_SECOND.startswith("human")),
     output:
         meshes=[app_mesh(s) for s in APP_SHAPES],
         landmarks=f"{APP_DIR}/landmarks.json",
         csv=f"{RESULTS}/correspondence_meshes.csv",
         md=f"{RESULTS}/correspondence_meshes.md",
     params:
+        code=CODE["experiments/app_meshes.py"],
         cfg=APP_CORR | {"seed": APP["seed"]},
         names=APP_SHAPES,
         pairs=[(s, t) for _, s, t in APP_PAIRS],
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
+    benchmark:
+        f"{WORK}/benchmarks/app_meshes.tsv",
     log:
         f"{LOGS}/app_meshes.log",
     conda:
@@ -68,10 +85,16 @@ rule app_descriptors:
         shape="|".join(APP_SHAPES),
         descriptor="|".join(APP_KINDS),
     params:
+        code=CODE["experiments/app_descriptors.py"],
         source=lambda w: APP_SOURCE[w.shape],
         n_scales=APP_CORR["n_scales"],
         solver=config["solver"],
     threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/app_descriptors/{{shape}}_{{descriptor}}.tsv",
     log:
         f"{LOGS}/app_descriptors/{{shape}}_{{descriptor}}.log",
     conda:
@@ -94,6 +117,7 @@ rule app_correspondence:
                       caption="../report/correspondence_curves.rst", category="Applications",
                       subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/app_correspondence.py"],
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,
         pairs=APP_PAIRS,
@@ -101,6 +125,12 @@ rule app_correspondence:
         landmarks=APP_CORR["landmarks"],
         sample=APP_CORR["sample"],
         seed=APP["seed"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/app_correspondence.tsv",
     log:
         f"{LOGS}/app_correspondence.log",
     conda:
@@ -121,12 +151,17 @@ rule figure8:
         figure=report(f"{FIGURES}/figure8.png", caption="../report/figure8.rst",
                       category="Applications", subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/figure8.py"],
         shape=APP["separation"]["shape"],
         kinds=APP_KINDS,
         points=APP["separation"]["points"],
         close=APP["separation"]["close"],
         seed=APP["seed"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure8.log",
     conda:
@@ -145,6 +180,7 @@ rule figure9:
         report(f"{FIGURES}/figure9.png", caption="../report/figure9.rst", category="Applications",
                   subcategory="Descriptors (C14)"),
     params:
+        code=CODE["experiments/figure9.py"],
         names=APP_SHAPES,
         descriptor_keys=APP_KEYS,
         pairs=[(s, t) for _, s, t in APP_PAIRS if t in (f"human-pose-{APP['figure9_pose']}",
@@ -152,6 +188,10 @@ rule figure9:
         kinds=APP_KINDS,
         landmarks=min(APP_CORR["landmarks"]),
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure9.log",
     conda:

@@ -11,11 +11,20 @@ PRODUCTS += [
 
 rule hard_meshes:
     """Every kernel, solver and application on each mesh of the corpus, each call under a cap."""
+    input:
+        human=human_input(any(m.startswith("human") for m in HARD["meshes"])),
     output:
         csv=f"{RESULTS}/hard_meshes.csv",
         md=f"{RESULTS}/hard_meshes.md",
     params:
+        code=CODE["experiments/hard_meshes.py"],
         cfg=HARD,
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=240,
+    benchmark:
+        f"{WORK}/benchmarks/hard_meshes.tsv",
     log:
         f"{LOGS}/hard_meshes.log",
     conda:

@@ -22,12 +22,18 @@ rule prepare_mesh:
     """Load a data set by name, or one of the config's own meshes from its file, with the run's
     Laplacian; validate it and store its arrays."""
     input:
-        lambda wc: [OWN_MESHES[wc.name]["path"]] if wc.name in OWN_MESHES else [],
+        own=lambda w: [OWN_MESHES[w.name]["path"]] if w.name in OWN_MESHES else [],
+        human=lambda w: human_input(w.name.startswith("human")),
     output:
         f"{WORK}/meshes/{{name}}.npz",
     params:
+        code=CODE["experiments/prepare_mesh.py"],
         laplacian=config["laplacian"],
-        path=lambda wc: OWN_MESHES[wc.name]["path"] if wc.name in OWN_MESHES else "",
+        path=lambda w: OWN_MESHES[w.name]["path"] if w.name in OWN_MESHES else "",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/prepare_mesh/{{name}}.log",
     conda:
@@ -55,6 +61,8 @@ rule datasets_table:
     output:
         csv=f"{RESULTS}/datasets.csv",
         md=f"{RESULTS}/datasets.md",
+    params:
+        code=CODE["experiments/datasets_table.py"],
     log:
         f"{LOGS}/datasets_table.log",
     conda:
@@ -70,7 +78,12 @@ rule gallery:
     output:
         report(f"{FIGURES}/gallery.png", caption="../report/gallery.rst", category="Data sets"),
     params:
+        code=CODE["experiments/gallery.py"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/gallery.log",
     conda:
@@ -86,7 +99,14 @@ rule kernel:
     output:
         f"{WORK}/kernels/{{mesh}}/{{kind}}_y{{y}}_s{{scale}}.npz",
     params:
+        code=CODE["experiments/kernel.py"],
         solver=config["solver"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.tsv",
     log:
         f"{LOGS}/kernel/{{mesh}}_{{kind}}_y{{y}}_s{{scale}}.log",
     conda:
@@ -105,7 +125,12 @@ rule figure1:
                       subcategory="Support (C1, C4)"),
         csv=f"{RESULTS}/figure1_supports.csv",
     params:
+        code=CODE["experiments/figure1.py"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure1.log",
     conda:
@@ -122,7 +147,12 @@ rule figure2:
         csv=f"{RESULTS}/figure2_1d.csv",
         md=f"{RESULTS}/figure2_1d.md",
     params:
+        code=CODE["experiments/figure2.py"],
         cfg=config["figure2"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure2.log",
     conda:
@@ -144,8 +174,13 @@ rule figure4:
     wildcard_constraints:
         mesh="|".join(FIG4["meshes"]),
     params:
+        code=CODE["experiments/figure4.py"],
         size=config["render"]["size"],
         scales=FIG4["scales"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure4/{{mesh}}.log",
     conda:
@@ -162,8 +197,15 @@ rule limits:
         csv=f"{RESULTS}/limits.csv",
         md=f"{RESULTS}/limits.md",
     params:
+        code=CODE["experiments/limits.py"],
         cfg=config["limits"],
         centres=CENTRES,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/limits.tsv",
     log:
         f"{LOGS}/limits.log",
     conda:
@@ -180,8 +222,15 @@ rule solver_agreement:
         csv=f"{RESULTS}/solver_agreement.csv",
         md=f"{RESULTS}/solver_agreement.md",
     params:
+        code=CODE["experiments/solver_agreement.py"],
         cfg=config["solver_agreement"],
         centres=CENTRES,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/solver_agreement.tsv",
     log:
         f"{LOGS}/solver_agreement.log",
     conda:
@@ -197,9 +246,16 @@ rule support_growth:
     output:
         csv=f"{RESULTS}/support_growth.csv",
     params:
+        code=CODE["experiments/support_growth.py"],
         cfg=config["support_growth"],
         centres=CENTRES,
         solver=config["solver"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/support_growth.tsv",
     log:
         f"{LOGS}/support_growth.log",
     conda:

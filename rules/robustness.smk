@@ -23,6 +23,14 @@ rule resampled_mesh:
     wildcard_constraints:
         base=r"[a-z0-9-]+?",
         n=r"\d+",
+    params:
+        code=CODE["experiments/robustness_resample.py"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/resampled_mesh/{{base}}-sub{{n}}.tsv",
     log:
         f"{LOGS}/resampled_mesh/{{base}}-sub{{n}}.log",
     conda:
@@ -40,11 +48,19 @@ rule robustness_variant:
     input:
         mesh=lambda wc: f"{WORK}/meshes/{SHARDS[wc.experiment, wc.variant]['mesh']}.npz",
         references=lambda wc: _references(SHARDS[wc.experiment, wc.variant]),
+        human=lambda wc: human_input(SHARDS[wc.experiment, wc.variant]["variant"]["type"] == "pose"),
     output:
         csv=f"{WORK}/robustness/{{experiment}}/{{variant}}.csv",
         family=f"{WORK}/robustness/{{experiment}}/{{variant}}.npz",
     params:
+        code=CODE["experiments/robustness_variant.py"],
         shard=lambda wc: SHARDS[wc.experiment, wc.variant],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/robustness_variant/{{experiment}}_{{variant}}.tsv",
     log:
         f"{LOGS}/robustness_variant/{{experiment}}_{{variant}}.log",
     conda:
@@ -62,6 +78,8 @@ rule robustness_table:
         md=f"{RESULTS}/robustness_{{experiment}}.md",
         plot=report(f"{FIGURES}/robustness_{{experiment}}.png", caption="../report/robustness.rst",
                     category="Robustness", subcategory="{experiment}"),
+    params:
+        code=CODE["experiments/robustness_table.py"],
     log:
         f"{LOGS}/robustness_table/{{experiment}}.log",
     conda:
@@ -83,8 +101,13 @@ rule figure5:
         report(f"{FIGURES}/figure5.png", caption="../report/figure5.rst", category="Robustness",
                subcategory="Figure 5 (C5, C6, C8)"),
     params:
+        code=CODE["experiments/figure5.py"],
         panels=ROB["figure5"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/figure5.log",
     conda:

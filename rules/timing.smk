@@ -20,13 +20,23 @@ if config["bench_solvers"]:
 
 rule table1_time:
     """Every Table 1 method on one mesh (one shape at about n vertices), all in this one job."""
+    input:
+        human=lambda w: human_input(w.shape.startswith("human")),
     output:
         f"{WORK}/table1/{{shape}}_{{n}}.csv",
     wildcard_constraints:
         n=r"\d+",
     params:
+        code=CODE["experiments/table1_time.py"],
         cfg=T1,
         laplacian=config["laplacian"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=120,
+        slurm_extra="--exclusive",
+    benchmark:
+        f"{WORK}/benchmarks/table1_time/{{shape}}_{{n}}.tsv",
     log:
         f"{LOGS}/table1_time/{{shape}}_{{n}}.log",
     conda:
@@ -47,6 +57,7 @@ rule table1_gather:
         figure=report(f"{FIGURES}/table1_loglog.png", caption="../report/table1.rst", category="Timing",
                         subcategory="Table 1 (C11)"),
     params:
+        code=CODE["experiments/table1_gather.py"],
         cap=T1["cap_seconds"],
     log:
         f"{LOGS}/table1_gather.log",
@@ -67,8 +78,15 @@ rule figure6:
         summary=f"{RESULTS}/figure6_summary.csv",
         md=f"{RESULTS}/figure6.md",
     params:
+        code=CODE["experiments/figure6.py"],
         cfg=FIG6,
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/figure6.tsv",
     log:
         f"{LOGS}/figure6.log",
     conda:
@@ -83,8 +101,16 @@ rule bench_solvers:
         csv=f"{RESULTS}/bench_solvers.csv",
         md=f"{RESULTS}/bench_solvers.md",
     params:
+        code=CODE["benchmarks/bench_solvers.py"],
         out=f"{WORK}/bench_solvers",
         python=sys.executable,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=180,
+        slurm_extra="--exclusive",
+    benchmark:
+        f"{WORK}/benchmarks/bench_solvers.tsv",
     log:
         f"{LOGS}/bench_solvers.log",
     conda:
