@@ -27,12 +27,16 @@ rule b:
 
 @pytest.fixture
 def workflow(tmp_path):
-    """A scratch repository: msk/ with one module, two scripts, a Snakefile, run once."""
+    """A scratch repository: msk/ with one module, two scripts that import it (statically: the
+    code hash reads the sources; at run time they would find the installed msk), a Snakefile,
+    run once."""
     (tmp_path / "msk").mkdir()
     (tmp_path / "msk" / "core.py").write_text("X = 1\n")
     (tmp_path / "scripts").mkdir()
-    (tmp_path / "scripts" / "a.py").write_text("open(snakemake.output[0], 'w').write('a\\n')\n")
-    (tmp_path / "scripts" / "b.py").write_text("import sys\nopen(sys.argv[1], 'w').write('b\\n')\n")
+    (tmp_path / "scripts" / "a.py").write_text(
+        "if False:\n    import msk.core\nopen(snakemake.output[0], 'w').write('a\\n')\n")
+    (tmp_path / "scripts" / "b.py").write_text(
+        "import sys\nif False:\n    from msk import core\nopen(sys.argv[1], 'w').write('b\\n')\n")
     (tmp_path / "Snakefile").write_text(SNAKEFILE)
     _snakemake(tmp_path)
     return tmp_path
@@ -49,17 +53,13 @@ def _run(commit, date):
             "machine": {"host": "h"}, "config": {"k": 1}}
 
 
-def test_code_hash_follows_the_script_and_msk_only(tmp_path):
-    (tmp_path / "msk").mkdir()
-    (tmp_path / "msk" / "core.py").write_text("X = 1\n")
-    (tmp_path / "run.py").write_text("print(1)\n")
-    (tmp_path / "other.py").write_text("print(2)\n")
-    first = mf.code_hash(tmp_path / "run.py", tmp_path)
-    assert mf.code_files(tmp_path / "run.py", tmp_path) == ["msk/core.py", "run.py"]
-    (tmp_path / "other.py").write_text("print(3)\n")
-    assert mf.code_hash(tmp_path / "run.py", tmp_path) == first
-    (tmp_path / "msk" / "core.py").write_text("X = 2\n")
-    assert mf.code_hash(tmp_path / "run.py", tmp_path) != first
+def test_code_hash_is_the_rules_params_code(tmp_path):
+    """The manifest's code hash is the one rules/common.smk gives each rule (params: code)."""
+    from msk.repro.workflow import code_hashes
+
+    root = Path(__file__).resolve().parents[1]
+    script = root / "experiments" / "kernel.py"
+    assert mf.code_hash(script, root) == code_hashes([script], root / "msk")[str(script)]
 
 
 def test_rule_script_reads_script_and_shell_rules(workflow):
@@ -79,7 +79,7 @@ def test_a_resumed_run_keeps_the_rows_of_what_it_did_not_redo(workflow):
     products = ["out/a.csv", "out/b.csv"]
     first = mf.manifest(products, None, _run("c1", "2026-01-01T00:00:00+00:00"), workflow)
     assert first.rule.tolist() == ["a", "b"] and (first.commit == "c1").all()
-    assert first.code_hash.str.len().eq(16).all()
+    assert first.code_hash.str.len().eq(64).all()
     time.sleep(1.1)
     _snakemake(workflow, "--forcerun", "b")
     later = pd.Timestamp.now(tz="UTC").isoformat()

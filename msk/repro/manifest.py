@@ -3,8 +3,8 @@
 The rule ``provenance`` writes ``manifest.csv`` beside a run's results: one row per table and figure
 (``path``, ``rule``, ``sha256`` of the file, ``code_hash``, ``config_hash``, ``commit``,
 ``uncommitted_changes``, ``date_utc``, ``host``). ``code_hash`` is :func:`code_hash` of the rule's
-script (or the script its shell command runs) and of every module of the ``msk`` package, which
-the scripts import; ``config_hash`` hashes the run's whole config. A row is written anew only for
+script (or the script its shell command runs) and of the ``msk`` modules it imports, the hash the
+rule's ``params: code`` carries; ``config_hash`` hashes the run's whole config. A row is written anew only for
 a file Snakemake's records say this run wrote (:func:`written_at`); a resumed run keeps the rows of
 the outputs it did not redo, so nothing is restamped with a commit that did not make it.
 
@@ -39,21 +39,12 @@ def file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def code_files(script, root) -> list[str]:
-    """The code behind a rule: its ``script`` and every ``.py`` of ``msk/``, as sorted paths
-    relative to the repository ``root``."""
-    root = Path(root)
-    files = {Path(script).resolve().relative_to(root.resolve()).as_posix()}
-    files |= {p.relative_to(root).as_posix() for p in (root / "msk").rglob("*.py")}
-    return sorted(files)
-
-
 def code_hash(script, root) -> str:
-    """sha256 (hex, 16 digits) over the paths and contents of :func:`code_files`."""
-    digest = hashlib.sha256()
-    for name in code_files(script, root):
-        digest.update(f"{name}\0{file_hash(Path(root) / name)}\n".encode())
-    return digest.hexdigest()[:16]
+    """The hash of a rule's ``script`` and of the modules of ``root``/msk it imports
+    (:func:`msk.repro.workflow.code_hashes`, the rules' ``params: code``)."""
+    from msk.repro.workflow import code_hashes
+
+    return code_hashes([Path(script)], Path(root) / "msk")[str(Path(script))]
 
 
 def config_hash(config: dict) -> str:
