@@ -6,18 +6,19 @@ baseline and the reference kernel), then :func:`msk.local.active_set` (up to 40 
 budget) from
 
 - ``reference``: the reference kernel's own support and signs;
-- ``coarse``: the coarse problem's prediction (:func:`msk.local.predicted_region`), the cold
-  start of ``auto`` on supports this large;
+- ``coarse``: the support and signs of the coarse problem's kernel at budget t
+  (:func:`msk.coarse.coarse_kernel`), the cold start of ``auto`` on supports this large;
 - ``whole``: every vertex;
 
 and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support[_MESH].csv``: per row
 the start, iterations, whether it converged, seconds, the ratio to the baseline's seconds and the
 largest difference to the reference. Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_large_support.py [--mesh human-subdivided50000]
+    .venv/bin/python benchmarks/bench_large_support.py [--mesh human-subdivided50000] [--starts coarse]
 
 (``--mesh``: a name of :func:`msk.load_mesh` or of the hard-mesh corpus,
-:data:`msk.repro.hard_meshes.CORPUS`; the bunny by default.)
+:data:`msk.repro.hard_meshes.CORPUS`; the bunny by default. ``--starts``: the starts to run, comma
+separated, all three by default.)
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 import msk
-from msk import local, qp
+from msk import coarse, local, qp
 from msk.certificate import SUPPORT_TOL
 from msk.kernel import kernel, tmax
 from msk.repro import hard_meshes
@@ -43,6 +44,8 @@ CELLS = [("prebiharmonic", 1 / 16), ("prebiharmonic", 1 / 4), ("biharmonic", 1 /
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--mesh", default="bunny", help="mesh name (default: bunny)")
+    parser.add_argument("--starts", default="reference,coarse,whole",
+                        help="comma-separated starts of the active set (default: all three)")
     args = parser.parse_args()
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
@@ -66,10 +69,13 @@ def main() -> None:
                 "support": int((np.abs(reference) > SUPPORT_TOL).sum())}
         rows.append(base | {"start": "clarabel-faer (baseline)", "seconds": baseline})
         support = np.abs(reference) > SUPPORT_TOL
-        predicted = local.predicted_region(mesh, problem)
-        starts = {"reference": (support, np.sign(reference)), "coarse": (predicted, None),
+        guess = coarse.coarse_kernel(mesh, problem)
+        predicted = np.abs(guess) > SUPPORT_TOL
+        predicted[y] = True
+        starts = {"reference": (support, np.sign(reference)), "coarse": (predicted, np.sign(guess)),
                   "whole": (np.ones(mesh.n_vertices, bool), None)}
-        for name, (region, signs) in starts.items():
+        for name in args.starts.split(","):
+            region, signs = starts[name]
             begin = time.perf_counter()
             f, _, info = local.active_set(problem, region, signs if exact else None,
                                           patience=40, max_iter=40, budget=1e9)

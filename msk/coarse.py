@@ -9,7 +9,8 @@ with ``P`` (n, k) the 0/1 matrix of the aggregates. ``L_c`` keeps the constants 
 (``P 1 = 1``) and ``w_c`` the total area, so the budget ``t`` means the same area on both. On a
 triangle mesh an aggregate holds about ten vertices. The coarse kernel, read back on the fine
 vertices (``f_c[label]``), is an approximation of the kernel: its support is the guess
-:func:`predicted_support` gives :mod:`msk.local`, which then solves the fine problem exactly.
+:func:`predicted_support` gives :mod:`msk.local`'s working set, and the coarse kernel itself
+(:func:`coarse_kernel`, at budget t) its active set's start, support and signs.
 Nothing here needs faces, so it serves any graph Laplacian.
 """
 
@@ -65,9 +66,9 @@ def coarse_problem(problem: qp.Problem, label: np.ndarray, k: int) -> qp.Problem
                       t=problem.t, zero_mean=problem.zero_mean, formulation=problem.formulation)
 
 
-def predicted_support(mesh, problem: qp.Problem) -> np.ndarray | None:
-    """(n,) bool: the support of the coarse kernel at budget :data:`WIDER` t on the fine vertices,
-    or None if the coarse problem has no answer (Clarabel did not report success).
+def coarse_kernel(mesh, problem: qp.Problem, wider: float = 1.0) -> np.ndarray | None:
+    """(n,) the kernel of the coarse problem at budget ``wider`` t read on the fine vertices
+    (``f_c[label]``), or None if the coarse problem has no answer (Clarabel did not report success).
 
     The aggregates are computed once per mesh and cached with it.
     """
@@ -75,12 +76,21 @@ def predicted_support(mesh, problem: qp.Problem) -> np.ndarray | None:
         _LABELS[mesh] = aggregates(mesh.adjacency)
     label, k = _LABELS[mesh]
     coarse = coarse_problem(problem, label, k)
-    # a wider budget: the coarse kernel's support falls short of the fine one's on the parts of a
-    # mesh finer than its aggregates, and a region too small costs the working set another round
-    coarse = dataclasses.replace(coarse, t=WIDER * coarse.t)
+    coarse = dataclasses.replace(coarse, t=wider * coarse.t)
     if coarse.t <= (2 if coarse.zero_mean else 1) * coarse.w[coarse.y]:
         return None                     # at or below the coarse t_min: no coarse kernel
     sol = qp.solve(coarse, qp.clarabel_for(coarse.n))
     if sol.status not in ("Solved", "AlmostSolved") or not np.all(np.isfinite(sol.f)):
         return None
-    return (np.abs(sol.f) > SUPPORT_TOL)[label]
+    return sol.f[label]
+
+
+def predicted_support(mesh, problem: qp.Problem) -> np.ndarray | None:
+    """(n,) bool: the support of the coarse kernel at budget :data:`WIDER` t on the fine vertices,
+    or None if the coarse problem has no answer.
+
+    A wider budget: the coarse kernel's support falls short of the fine one's on the parts of a
+    mesh finer than its aggregates, and a region too small costs the working set another round.
+    """
+    guess = coarse_kernel(mesh, problem, WIDER)
+    return None if guess is None else np.abs(guess) > SUPPORT_TOL

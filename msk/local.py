@@ -19,10 +19,10 @@ Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certifi
    dual condition fails, ``R`` grows (violators plus a ring) and the part is solved again.
 
 :func:`solve` runs them in that order from a start region: the smallest ring of y whose area is
-:data:`START_AREA` times t where that ring is small; else the support of the kernel of a coarse
-version of the problem (:mod:`msk.coarse`, about a tenth of the vertices); or, along the scales of
-one centre, the previous kernel's support grown in proportion to t. Nothing here holds a dense
-matrix.
+:data:`START_AREA` times t where that ring is small; else the kernel of a coarse version of the
+problem (:mod:`msk.coarse`, about a tenth of the vertices): its support and signs start the active
+set, its support at a wider budget, grown, is the working set's region; or, along the scales of one
+centre, the previous kernel's support grown in proportion to t. Nothing here holds a dense matrix.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ import scipy.sparse as sp
 
 from msk import qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
-from msk.coarse import predicted_support
+from msk.coarse import coarse_kernel, predicted_support
 
 # cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
 START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
@@ -47,9 +47,11 @@ LARGE = 0.75
 PREDICT_FROM = 5000
 # rings added to the predicted support: an aggregate is about two rings wide
 PREDICTED_RINGS = 2
-# the active set's budget for |f| (B_t) from a predicted region, in factorisations of its size:
-# from there it either converges in a few or not at all (benchmarks/bench_large_support.py)
-EXACT_PREDICTED_BUDGET = 6.0
+# the active set's patience for |f| (B_t) from the coarse kernel: on the 28K bunny (centre 23892,
+# benchmarks/bench_large_support.py) B_t at t_max/64 converges in 38 iterations
+# (1.4 s, whole-mesh Clarabel 20 s) whose changes rise for at most 4 iterations before a new low;
+# at t_max/16 they rise from the second on and it never converges: it stops after 8 (about 4 s)
+EXACT_PREDICTED_PATIENCE = 6
 
 
 @dataclass(frozen=True)
@@ -94,12 +96,12 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         return LocalSolution(f=None, certificate=None, method="none", seconds=skipped["seconds"],
                              attempts=[skipped])
     attempts = []
-    # for |f| from a predicted region the active set gets a few factorisations: it converges in
-    # that many or not at all (on large supports it cannot settle B_t's sign pattern), and then
-    # the working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py)
+    # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
+    # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
+    # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py)
     exact = problem.formulation == "exact"
-    f, last, info = active_set(problem, region, signs,
-                               budget=EXACT_PREDICTED_BUDGET if predicted and exact else 40.0)
+    f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
+                               patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40)
     cert = certify_problem(problem, f) if f is not None else None
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf,
                             "start": "coarse" if predicted else "warm" if start is not None
@@ -111,7 +113,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this)
     if cert is None or not cert.passed or cert.amplified:
         method = "working-set"
-        f, cert, info = working_set(mesh, problem, region if predicted else region | last)
+        wider = predicted_region(mesh, problem) if predicted else None
+        f, cert, info = working_set(mesh, problem, region | last if wider is None else wider)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
         f, cert, method = None, None, "none"
@@ -128,10 +131,14 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         Warm: the support of ``start``, grown ring by ring until its area is 1.2 t / start_t times
         the support's area. Cold: the smallest ring of y of area >= START_AREA * t if that has at
         most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh, or for P_t if it is the
-        whole mesh; else :func:`predicted_region` (the ring of y where the coarse problem has no
-        answer, e.g. t below its t_min).
+        whole mesh; else y and the support of the coarse kernel at budget t
+        (:func:`msk.coarse.coarse_kernel`; the ring of y where the coarse problem has no answer,
+        e.g. t below its t_min). On the 28K bunny the coarse support at t is 346 vertices off
+        P_t's at t_max/16 (9.6K), where the active set converges from it in 8 iterations (1.3 s),
+        from the predicted region (at WIDER t, two rings more: 2.9K off) in 25 (2.5 s).
     signs : (n,) float or None
-        ``sign(start)`` on its support (0 elsewhere), None for a cold start.
+        ``sign(start)`` (or of the coarse kernel) on its support (0 elsewhere), None for a cold
+        start from rings.
     predicted : bool, whether ``region`` is the coarse prediction
     """
     w, y = problem.w, problem.y
@@ -154,9 +161,11 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     # over t varies with t_max / area (17 on the bunny, far less where t_max nears the area)
     if (start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n)
             and (problem.zero_mean or not grown.all())):
-        predicted = predicted_region(mesh, problem)
-        if predicted is not None:
-            return predicted, None, True
+        guess = coarse_kernel(mesh, problem)
+        if guess is not None:
+            region = np.abs(guess) > SUPPORT_TOL
+            region[y] = True
+            return region, np.where(region, np.sign(guess), 0.0), True
     return grown, signs, False
 
 
