@@ -6,6 +6,7 @@ import scipy.sparse as sp
 
 import msk
 from msk import coarse, local, qp
+from msk.certificate import certify_problem
 from msk.kernel import kernel, tmax
 
 
@@ -92,3 +93,19 @@ def test_kernels_from_the_prediction_equal_the_whole_mesh_ones(kind, scale, monk
     assert np.abs(auto.values - whole.values).max() <= 1e-6
     if auto.solver == "local":
         assert auto.attempts[0]["start"] == "coarse"
+
+
+def test_the_active_set_converges_from_the_coarse_kernel(monkeypatch):
+    """From the support of the coarse kernel at budget t (the cold start of local.start_region
+    with every cold start predicted), the active set alone reaches the whole-mesh kernel of P_t,
+    certified (on the cow at t_max/16: 8 iterations)."""
+    monkeypatch.setattr(local, "PREDICT_FROM", 0)
+    mesh = msk.load_mesh("cow")
+    t = mesh.area / 16
+    problem = qp.kernel_problem(mesh, 1500, "prebiharmonic", t)
+    region, signs, predicted = local.start_region(mesh, problem)
+    whole = kernel(mesh, 1500, "prebiharmonic", t=t, solver="clarabel")
+    assert predicted and (region != whole.support).sum() <= 0.1 * whole.support.sum()
+    f, _, _ = local.active_set(problem, region, signs)
+    assert f is not None and certify_problem(problem, f).passed
+    assert np.abs(f - whole.values).max() <= 1e-6
