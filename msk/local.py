@@ -98,7 +98,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     attempts = []
     # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
-    # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py)
+    # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
+    # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (41 first supports) through
     exact = problem.formulation == "exact"
     f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
                                patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40)
@@ -135,7 +136,7 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         (:func:`msk.coarse.coarse_kernel`; the ring of y where the coarse problem has no answer,
         e.g. t below its t_min). On the 28K bunny the coarse support at t is 346 vertices off
         P_t's at t_max/16 (9.6K), where the active set converges from it in 8 iterations (1.3 s),
-        from the predicted region (at WIDER t, two rings more: 2.9K off) in 25 (2.5 s).
+        from the predicted region (at WIDER t, two rings more: 12.5K vertices) in 25 (2.5 s).
     signs : (n,) float or None
         ``sign(start)`` (or of the coarse kernel) on its support (0 elsewhere), None for a cold
         start from rings.
