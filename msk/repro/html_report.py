@@ -192,10 +192,9 @@ figcaption .made { display: block; }
 <body>
 <h1>msk: Rustamov, <i>Multiscale Biharmonic Kernels</i> (SGP 2011), reproduced</h1>
 <p class="lead">Each claim of the paper beside what this run measured, with a verdict computed from the
-tables by <code>msk/repro/report.py</code>. {{ run }} Also: <a href="report.md">report.md</a> (the same in
-Markdown), <a href="claims.csv">claims.csv</a>; the rule graph and runtimes are in Snakemake's
-<code>report.html</code> (<code>snakemake --report</code>); which rule and commit wrote each figure and
-table: <a href="manifest.csv">manifest.csv</a>.</p>
+tables by <code>msk/repro/report.py</code>. {{ run }} Also: <a href="report.md">report.md</a>,
+<a href="claims.csv">claims.csv</a>, <a href="manifest.csv">manifest.csv</a> (the rule and commit of
+each figure and table); runtimes in Snakemake's <code>report.html</code>.</p>
 {% if stale %}<div class="stale">{{ stale }}</div>{% endif %}
 {% macro verdicts(id, rows, first) %}<table id="{{ id }}" class="verdicts">
 <thead><tr><th>{{ first }}</th><th>verdict</th>
