@@ -470,15 +470,15 @@ def partial_verdict(table: pd.DataFrame) -> Found:
 
 # ---- the rules' entry points -----------------------------------------------------------------
 
-def _markdown(table: pd.DataFrame, path, columns=None) -> None:
+def _markdown(table: pd.DataFrame, path) -> None:
+    """``table`` as the report's Markdown (:func:`msk.repro.workflow.pipe_table`), NaN as blank."""
     from pathlib import Path
 
     from msk.io import atomic_path
     from msk.repro.workflow import pipe_table
 
-    shown = table if columns is None else table.reindex(columns=columns)
     with atomic_path(path) as tmp:
-        Path(tmp).write_text(pipe_table(shown.astype(object).where(shown.notna(), ""), ".3g") + "\n")
+        Path(tmp).write_text(pipe_table(table.astype(object).where(table.notna(), ""), ".3g") + "\n")
 
 
 def point_clouds_main(snakemake) -> None:
