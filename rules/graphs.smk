@@ -22,7 +22,14 @@ rule graphs:
         summary_md=f"{RESULTS}/graphs_summary.md",
         figure=report(f"{FIGURES}/graphs.png", caption="../report/graphs.rst", category="Graphs"),
     params:
+        code=CODE["experiments/graphs.py"],
         cfg=GRAPHS,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/graphs.tsv",
     log:
         f"{LOGS}/graphs.log",
     conda:

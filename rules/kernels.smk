@@ -46,6 +46,12 @@ rule export_mesh:
     """A data set written to a mesh file (.ply), e.g. to try the config's own meshes by path."""
     output:
         f"{WORK}/exported/{{name}}.ply",
+    params:
+        code=CODE["experiments/export_mesh.py"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=15,
     log:
         f"{LOGS}/export_mesh/{{name}}.log",
     conda:

@@ -18,6 +18,8 @@ PRODUCTS += [
 rule point_clouds:
     """P_t, B_t and heat on clouds of several densities against the mesh's, carried to the points;
     noise on a cloud's points against the clean cloud."""
+    input:
+        human=human_input(any(e["mesh"].startswith("human") for e in [*CLOUDS["meshes"], CLOUDS["noise"]])),
     output:
         csv=f"{RESULTS}/point_clouds.csv",
         md=f"{RESULTS}/point_clouds.md",
@@ -26,9 +28,16 @@ rule point_clouds:
         figure=report(f"{FIGURES}/point_clouds.png", caption="../report/point_clouds.rst",
                       category="Point clouds"),
     params:
+        code=CODE["experiments/point_clouds.py"],
         cfg=CLOUDS,
         solver=config["solver"],
         size=config["render"]["size"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    benchmark:
+        f"{WORK}/benchmarks/point_clouds.tsv",
     log:
         f"{LOGS}/point_clouds.log",
     conda:
@@ -39,12 +48,21 @@ rule point_clouds:
 
 rule point_clouds_partial:
     """A sampled cloud cut by a plane: the part's kernels against the whole cloud's on the kept points."""
+    input:
+        human=human_input(any(c["mesh"].startswith("human") for c in CLOUDS["partial"]["cuts"])),
     output:
         csv=f"{RESULTS}/point_clouds_partial.csv",
         md=f"{RESULTS}/point_clouds_partial.md",
     params:
+        code=CODE["experiments/point_clouds_partial.py"],
         cfg=CLOUDS["partial"] | {key: CLOUDS[key] for key in ("n_neighbors", "seed")},
         solver=config["solver"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    benchmark:
+        f"{WORK}/benchmarks/point_clouds_partial.tsv",
     log:
         f"{LOGS}/point_clouds_partial.log",
     conda:

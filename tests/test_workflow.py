@@ -139,3 +139,21 @@ def test_the_kernel_rule_reruns_for_the_solver_and_not_for_the_report(tmp_path):
     with open(tmp_path / "msk" / "local.py", "a") as fh:
         fh.write("# edited\n")
     assert digest() != first
+
+
+def test_every_rule_that_runs_a_script_has_its_code_hash_and_resources():
+    """A rule whose script changes must rerun (params code) and say what it needs (resources);
+    the rules added after the mechanism (point clouds, graphs, export_mesh) lacked both."""
+    import re
+
+    local = set(re.findall(r"\w+", re.search(r"^localrules:\n((?:[ \t].*\n)*)",
+                                               (REPO / "Snakefile").read_text(), re.M).group(1)))
+    missing = []
+    for smk in [REPO / "Snakefile", *sorted((REPO / "rules").glob("*.smk"))]:
+        for name, body in re.findall(r"^rule (\w+):\n((?:[ \t].*\n|\n)*)", smk.read_text(), re.M):
+            script = re.search(r"script:\s*\n\s*\"\.*/?(?:\.\./)?(experiments/\w+\.py)\"", body)
+            if script and f'code=CODE["{script.group(1)}"]' not in body:
+                missing.append(f"{name}: no params code")
+            if script and name not in local and "resources:" not in body:
+                missing.append(f"{name}: no resources")
+    assert missing == []
