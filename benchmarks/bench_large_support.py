@@ -10,6 +10,7 @@ budget) from
   (:func:`msk.coarse.coarse_kernel`), the cold start of ``auto`` on supports this large;
 - ``whole``: every vertex;
 
+(with the number of factorisations each took: :class:`msk.factor.SupportFactor` updates the others)
 and ``auto`` itself. Prints and writes ``benchmarks/out/bench_large_support[_MESH].csv``: per row
 the start, iterations, whether it converged, seconds, the ratio to the baseline's seconds and the
 largest difference to the reference. Run from the repository root::
@@ -82,6 +83,7 @@ def main() -> None:
             seconds = time.perf_counter() - begin
             rows.append(base | {"start": name, "start_vertices": int(region.sum()),
                                 "iterations": info["iterations"],
+                                "factorisations": info["factorisations"],
                                 "converged": info.get("converged", True), "seconds": seconds,
                                 "max_abs_diff": np.abs(f - reference).max() if f is not None
                                 else np.nan})

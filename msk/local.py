@@ -31,11 +31,11 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
 from msk import qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 from msk.coarse import coarse_kernel, predicted_support
+from msk.factor import SupportFactor
 
 # cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
 START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
@@ -77,8 +77,9 @@ class LocalSolution:
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
           start_t: float | None = None) -> LocalSolution | None:
     """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
-    ``certificate`` None) if neither certifies or the start region is more than :data:`LARGE` of
-    the mesh (the whole-mesh solver's case), with the attempts made.
+    ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
+    :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
+    the active set too.
 
     Parameters
     ----------
@@ -89,18 +90,23 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     """
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
-    if region.sum() > LARGE * problem.n:
-        skipped = {"method": "local", "start_region": int(region.sum()),
-                   "skipped": f"start region over {LARGE:g} of the vertices",
-                   "seconds": time.perf_counter() - begin}
-        return LocalSolution(f=None, certificate=None, method="none", seconds=skipped["seconds"],
-                             attempts=[skipped])
+    exact = problem.formulation == "exact"
+    # over LARGE of the mesh the working set is the whole-mesh solve, and B_t's active set does
+    # not settle its sign pattern (benchmarks/bench_large_support.py: 40 iterations from the coarse
+    # start at t_max/16 and t_max/4 on the bunny, none converged); P_t's converges (12 iterations,
+    # 2 factorisations at t_max/4)
+    large = region.sum() > LARGE * problem.n
+    skipped = {"method": "local", "start_region": int(region.sum()),
+               "skipped": f"start region over {LARGE:g} of the vertices"}
+    if large and exact:
+        seconds = time.perf_counter() - begin
+        return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
+                             attempts=[skipped | {"seconds": seconds}])
     attempts = []
     # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
     # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
-    # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (41 first supports) through
-    exact = problem.formulation == "exact"
+    # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (8 factorisations) through
     f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
                                patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40)
     cert = certify_problem(problem, f) if f is not None else None
@@ -112,7 +118,10 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # slivers (a residual passed only in units of its amplification) the working set's
     # interior-point solve of the unsquared form is the more accurate one (tests/test_hard_meshes.py,
     # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this)
-    if cert is None or not cert.passed or cert.amplified:
+    if (cert is None or not cert.passed or cert.amplified) and large:
+        f, cert = None, None
+        attempts.append(skipped | {"seconds": 0.0})
+    elif cert is None or not cert.passed or cert.amplified:
         method = "working-set"
         wider = predicted_region(mesh, problem) if predicted else None
         f, cert, info = working_set(mesh, problem, region | last if wider is None else wider)
@@ -131,8 +140,8 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     region : (n,) bool
         Warm: the support of ``start``, grown ring by ring until its area is 1.2 t / start_t times
         the support's area. Cold: the smallest ring of y of area >= START_AREA * t if that has at
-        most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh, or for P_t if it is the
-        whole mesh; else y and the support of the coarse kernel at budget t
+        most :data:`PREDICT_FROM` vertices and :data:`LARGE` of the mesh; else y and the support
+        of the coarse kernel at budget t
         (:func:`msk.coarse.coarse_kernel`; the ring of y where the coarse problem has no answer,
         e.g. t below its t_min). On the 28K bunny the coarse support at t is 346 vertices off
         P_t's at t_max/16 (9.6K), where the active set converges from it in 8 iterations (1.3 s),
@@ -157,11 +166,10 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
         if w[grown].sum() >= target or grown.all() or np.array_equal(grown, region):
             break
         region = grown
-    # P_t's support has about 5.4 t of area (benchmarks/bench_solvers.py, SUPPORT_AREA), so a ring
-    # of START_AREA t that covers the mesh says the support covers most of it; B_t's support area
-    # over t varies with t_max / area (17 on the bunny, far less where t_max nears the area)
-    if (start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n)
-            and (problem.zero_mean or not grown.all())):
+    # the ring rule fits P_t's support area (about 5.4 t, benchmarks/bench_solvers.py) but not
+    # B_t's, whose area over t varies with t_max / area (17 on the bunny, far less where t_max
+    # nears the area); past a few thousand vertices the coarse kernel is the better guess
+    if start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
         guess = coarse_kernel(mesh, problem)
         if guess is not None:
             region = np.abs(guess) > SUPPORT_TOL
@@ -215,11 +223,10 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     active = region.copy()
     s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
     best, stalled, seen = np.inf, 0, set()
-    f, work, first = None, 0, int(active.sum())
+    f, first, factor = None, int(active.sum()), SupportFactor(L, w)
     for iteration in range(1, max_iter + 1):
-        work += int(active.sum())
         try:
-            f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n))
+            f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n), factor)
         except (np.linalg.LinAlgError, ValueError, RuntimeError):
             f = None
             break
@@ -229,7 +236,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         add = _additions(L, g, lam, mu, exact, active)
         changes = int((active & ~keep).sum() + add.sum())
         if changes == 0:
-            return f, active, _info("active-set", iteration, active, begin)
+            return f, active, _info("active-set", iteration, active, begin) | {
+                "factorisations": factor.factorisations}
         if exact:
             s = np.where(add, -np.sign(g + mu), s)
         active = keep | add
@@ -239,9 +247,10 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
             break
         seen.add(key)
         best, stalled = (changes, 0) if changes < best else (best, stalled + 1)
-        if stalled >= patience or work > budget * first:
+        if stalled >= patience or factor.work > budget * first:
             break
-    return None, active, _info("active-set", iteration, active, begin) | {"converged": False}
+    return None, active, _info("active-set", iteration, active, begin) | {
+        "converged": False, "factorisations": factor.factorisations}
 
 
 def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):
@@ -288,7 +297,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
     return f, cert, info | {"seconds": time.perf_counter() - begin}
 
 
-def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
+def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray, factor: SupportFactor):
     """Minimise f'Qf on the support ``active`` with the budget and integral rows as equalities.
 
     Parameters
@@ -296,6 +305,7 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
     problem : whole-mesh problem; ``problem.y`` must be in ``active``
     active : (n,) bool support
     s : (n,) signs on ``active``; where 0 they are taken from the budget-free solution
+    factor : the problem's :class:`msk.factor.SupportFactor` (its solves with ``Q_BB``)
 
     Returns
     -------
@@ -303,29 +313,28 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
     lam, mu : multipliers per unit area of the budget and of the integral (0 for P_t)
     s : (n,) the signs used
     """
-    import qdldl
-
-    L, w, y = problem.L, problem.w, problem.y
+    w, y = problem.w, problem.y
     B = np.flatnonzero(active)
     B = B[B != y]
-    LB = L[:, B]
-    rows = np.unique(LB.indices)
-    LSB = LB[rows]
-    Q = (LSB.T @ sp.diags(1.0 / w[rows]) @ LSB).tocsc()
-    q = LSB.T @ (L[:, [y]][rows].toarray().ravel() / w[rows])      # Q_By
-    ldl = qdldl.Solver(sp.triu(Q, format="csc"), upper=True)    # AMD ordering, then LDL'
-    x0 = ldl.solve(q)
-    xw = ldl.solve(w[B]) if problem.zero_mean else None
+    q = factor.Q[B][:, [y]].toarray().ravel()                    # Q_By
     s = s.copy()
     s[y] = 1.0
-    if np.any(s[B] == 0):
+    exact = problem.formulation == "exact"
+    unsigned = np.any(s[B] == 0)
+    # the solves: Q_BB^-1 [Q_By, w_B, (w s > 0)_B], the last only for the exact form's signs
+    rhs = [q, w[B]] + ([np.where(s[B] > 0, w[B], 0.0)] if exact and not unsigned else [])
+    x0, xw, *xplus = factor.solve(B, np.column_stack(rhs)).T
+    if unsigned:
         # budget-free solution: f_B = -x0 - mu xw / 2 with w_B' f_B = -w_y
-        free = -x0 if xw is None else -x0 - xw * (w[y] - w[B] @ x0) / (w[B] @ xw)
+        free = -x0 if not problem.zero_mean else -x0 - xw * (w[y] - w[B] @ x0) / (w[B] @ xw)
         s[B] = np.where(s[B] != 0, s[B], np.where(free >= 0, 1.0, -1.0))
+        if exact:
+            xplus = [factor.solve(B, np.where(s[B] > 0, w[B], 0.0))]
     # f_B = -x0 - (lam x_s + mu x_w) / 2, the multipliers from the constraint rows c' f_B = v
-    cols = [ldl.solve(w[B] * s[B])] + ([xw] if xw is not None else [])
-    constraints = [w[B] * s[B]] + ([w[B]] if xw is not None else [])
-    values = [problem.t - w[y]] + ([-w[y]] if xw is not None else [])
+    xs = 2.0 * xplus[0] - xw if exact else xw                  # w s = 2 w [s > 0] - w
+    cols = [xs] + ([xw] if problem.zero_mean else [])
+    constraints = [w[B] * s[B]] + ([w[B]] if problem.zero_mean else [])
+    values = [problem.t - w[y]] + ([-w[y]] if problem.zero_mean else [])
     M = np.array([[c @ x / 2.0 for x in cols] for c in constraints])
     b = np.array([-(c @ x0) - v for c, v in zip(constraints, values, strict=True)])
     m = np.linalg.solve(M, b)
@@ -335,7 +344,7 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray):
     f = np.zeros(problem.n)
     f[B] = fB
     f[y] = 1.0
-    return f, float(m[0]), float(m[1]) if xw is not None else 0.0, s
+    return f, float(m[0]), float(m[1]) if problem.zero_mean else 0.0, s
 
 
 def _additions(L, g, lam, mu, exact: bool, inside: np.ndarray) -> np.ndarray:
