@@ -9,7 +9,8 @@ tolerance. Writes
 - ``benchmarks/out/bench_solvers.csv``: one row per measurement (kind, scale, centre, solver, method,
   seconds, support_vertices, max_abs_diff_vs_clarabel, kkt_worst);
 - ``benchmarks/out/bench_solvers_summary.csv``: medians per (kind, scale, solver) and speed-ups;
-- ``benchmarks/out/bench_solvers_extra.csv``: a 20-scale family against one kernel at t_max, a fixed
+- ``benchmarks/out/bench_solvers_extra.csv``: a 20-scale family against one kernel at t_max and
+  one whole-mesh ``clarabel-faer`` kernel at t_max/4 (the target: at most twice that), a fixed
   absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory;
 - with ``--results PATH`` (the workflow's rule bench_solvers), all of them in one tidy CSV there.
 
@@ -190,9 +191,14 @@ def _family(mesh, y, table, n_scales: int) -> list[dict]:
         clarabel = at[at.solver == "clarabel"].seconds
         auto = at[at.solver == "auto"].seconds
         clarabel = float(clarabel.iloc[0]) if len(clarabel) else np.nan
+        quarter = table[(table.kind == kind) & (table.centre == y) & (table.scale == 1 / 4)
+                        & (table.solver == "clarabel-faer")].seconds
+        quarter = float(quarter.iloc[0]) if len(quarter) else np.nan
         rows.append({"measure": "family", "kind": kind, "centre": y, "n_kernels": n_scales,
                      "seconds": seconds, "one_kernel_at_tmax_clarabel_seconds": clarabel,
                      "ratio_vs_clarabel_at_tmax": seconds / clarabel,
+                     "one_faer_kernel_at_quarter_tmax_seconds": quarter,
+                     "ratio_vs_faer_at_quarter_tmax": seconds / quarter,
                      "one_kernel_at_tmax_auto_seconds": float(auto.iloc[0]),
                      "methods": ",".join(_method(k) for k in family),
                      "kkt_worst": max(k.certificate.worst for k in family)})

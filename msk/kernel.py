@@ -20,6 +20,7 @@ from msk import kkt, local, qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem
 from msk.checks import check_kind, check_vertex
 from msk.errors import KernelError, SolverError
+from msk.factor import SupportFactor
 from msk.spectral import global_biharmonic_kernel
 
 FORMULATIONS = ("nonneg", "exact")
@@ -192,17 +193,19 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
     return _certified_solve(problem, mesh, kind, scale, t_max, solver)
 
 
-def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None) -> Kernel:
+def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None,
+          factor=None) -> Kernel:
     """``solver="auto"``: the closed form for t >= t_max, else the local solver of
-    :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre), else Clarabel on
-    the whole mesh (with the faster factoriser for its size, :func:`msk.qp.clarabel_for`)."""
+    :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre, and solving with
+    ``factor``, a :class:`msk.factor.SupportFactor` of the mesh, if given), else Clarabel on the
+    whole mesh (with the faster factoriser for its size, :func:`msk.qp.clarabel_for`)."""
 
     scale = t / t_max
     if scale >= 1.0:
         return _limit_kernel(mesh, y, kind, t, t_max, formulation)
     problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     found = local.solve(mesh, problem, None if start is None else start.values,
-                        None if start is None else start.t)
+                        None if start is None else start.t, factor)
     if found.f is None:
         return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n),
                                 tried=found.attempts)
@@ -356,7 +359,8 @@ def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: s
 
 def _family_member(mesh, task, options) -> list[Kernel]:
     """The kernels of one centre at ``scales``, in their given order; with ``solver="auto"``
-    solved by increasing scale, each starting from the previous one."""
+    solved by increasing scale, each starting from the previous one, with one
+    :class:`msk.factor.SupportFactor` for all."""
     y, scales, t_max = task
     if options["solver"] != "auto":
         return [kernel(mesh, y, options["kind"], scale=s, solver=options["solver"],
@@ -366,7 +370,8 @@ def _family_member(mesh, task, options) -> list[Kernel]:
     previous = kernel(mesh, y, options["kind"], scale=scales[order[0]],
                       formulation=options["formulation"], t_max=t_max)
     done = {order[0]: previous}
+    factor = SupportFactor(mesh.laplacian, mesh.vertex_areas)
     for j in order[1:]:
         done[j] = previous = _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
-                                   previous.formulation, previous)
+                                   previous.formulation, previous, factor)
     return [done[j] for j in range(len(scales))]

@@ -75,7 +75,7 @@ class LocalSolution:
 
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
-          start_t: float | None = None) -> LocalSolution | None:
+          start_t: float | None = None, factor: SupportFactor | None = None) -> LocalSolution:
     """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
     ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
     :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
@@ -87,6 +87,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     problem : the whole-mesh problem (n vertices)
     start : (n,) float, optional, a kernel of the same centre at the budget ``start_t`` (warm start)
     start_t : float, the budget of ``start``
+    factor : a :class:`msk.factor.SupportFactor` of ``problem.L`` and ``problem.w`` to reuse (the
+        scales of one centre share one: from t_max/2 on their supports are the same)
     """
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
@@ -108,7 +110,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
     # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (8 factorisations) through
     f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
-                               patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40)
+                               patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40,
+                               factor=factor)
     cert = certify_problem(problem, f) if f is not None else None
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf,
                             "start": "coarse" if predicted else "warm" if start is not None
@@ -169,7 +172,12 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     # the ring rule fits P_t's support area (about 5.4 t, benchmarks/bench_solvers.py) but not
     # B_t's, whose area over t varies with t_max / area (17 on the bunny, far less where t_max
     # nears the area); past a few thousand vertices the coarse kernel is the better guess
-    if start is None and grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
+    # a warm start grown by rings, or not grown, takes three to six times the active set's
+    # iterations from the coarse kernel on large supports (P_t's family of 20 scales on the bunny,
+    # benchmarks/bench_solvers.py): only a start whose support is the whole domain is kept
+    if start is not None and region.all():
+        return region, signs, False
+    if grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
         guess = coarse_kernel(mesh, problem)
         if guess is not None:
             region = np.abs(guess) > SUPPORT_TOL
@@ -191,7 +199,7 @@ def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:
 
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,
-               max_iter: int = 100, budget: float = 40.0):
+               max_iter: int = 100, budget: float = 40.0, factor: SupportFactor | None = None):
     """Primal-dual active set iterations from the support ``region``.
 
     Parameters
@@ -204,10 +212,11 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         t_max/64 on the bunny: a chaotic first phase of 10 to 20 iterations with the multipliers
         swinging, then the changes shrink steadily; 27 to 71 iterations in all)
     max_iter : stop after this many iterations
-    budget : stop once the supports factorised add up to this many times the first one's size
-        (an interior-point solve of that size costs about forty such factorisations; counted in
-        vertices, not seconds, so that the path taken, hence the kernel's last bits, does not
-        depend on the machine's load)
+    budget : stop once the work of the solves (:attr:`msk.factor.SupportFactor.work`) adds up to
+        this many factorisations of the first support (an interior-point solve of that size costs
+        about forty; counted in vertices, not seconds, so that the path taken, hence the kernel's
+        last bits, does not depend on the machine's load)
+    factor : the :class:`msk.factor.SupportFactor` to solve with (a new one if None)
 
     Returns
     -------
@@ -223,7 +232,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     active = region.copy()
     s = np.ones(n) if not exact else np.zeros(n) if signs is None else signs.copy()
     best, stalled, seen = np.inf, 0, set()
-    f, first, factor = None, int(active.sum()), SupportFactor(L, w)
+    factor = SupportFactor(L, w) if factor is None else factor
+    f, first, work, factorisations = None, int(active.sum()), factor.work, factor.factorisations
     for iteration in range(1, max_iter + 1):
         try:
             f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n), factor)
@@ -237,7 +247,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         changes = int((active & ~keep).sum() + add.sum())
         if changes == 0:
             return f, active, _info("active-set", iteration, active, begin) | {
-                "factorisations": factor.factorisations}
+                "factorisations": factor.factorisations - factorisations}
         if exact:
             s = np.where(add, -np.sign(g + mu), s)
         active = keep | add
@@ -247,10 +257,10 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
             break
         seen.add(key)
         best, stalled = (changes, 0) if changes < best else (best, stalled + 1)
-        if stalled >= patience or factor.work > budget * first:
+        if stalled >= patience or factor.work - work > budget * first:
             break
     return None, active, _info("active-set", iteration, active, begin) | {
-        "converged": False, "factorisations": factor.factorisations}
+        "converged": False, "factorisations": factor.factorisations - factorisations}
 
 
 def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):
