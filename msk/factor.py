@@ -8,12 +8,13 @@ Cholesky, CHOLMOD through cholespy) and solves on a nearby ``B`` by the bordered
     [ G'    H ] [ c ] = [b_A; 0]   A = B minus F (added), R = F minus B (removed, x_R = 0)
 
 through its Schur complement ``S = H - G' Q_FF^-1 G``, dense, of the size of the drift ``A + R``.
-Each drifting vertex costs one solve with the factor, done in blocks of many right-hand sides (on
-the 28K bunny a block solve costs 1.3 ms per column against 0.46 s for a factorisation,
-benchmarks/bench_large_support.py); once the drift exceeds :data:`MAX_DRIFT` vertices ``B`` is
-factorised instead, and also where ``S`` is ill-conditioned (needles: its reciprocal condition
+Each drifting vertex costs one solve with the factor, done in blocks of many right-hand sides
+(benchmarks/bench_support_factor.py measures both against a factorisation); once the drift
+exceeds :data:`MAX_DRIFT` vertices, or a step needs more new columns than a factorisation is
+worth, ``B`` is factorised instead, and also where ``S`` is ill-conditioned (needles: its reciprocal condition
 number, once equilibrated, below LAPACK's threshold). One step of iterative refinement against
-``Q_BB`` follows every solve.
+``Q_BB`` follows every bordered solve. Supports below :data:`CHOLMOD_FROM` vertices are factorised
+by QDLDL.
 """
 
 from __future__ import annotations
@@ -24,11 +25,19 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-# drifting vertices kept before B is factorised afresh: a factorisation costs about 350 columns of
-# block solves, and S grows as the square of the drift
+# What a factorisation of |F| rows costs in columns of solves with it, on the bunny
+# (benchmarks/bench_support_factor.py, P_t's supports of 0.5K to 22.6K vertices): about 50 with
+# QDLDL at every size (one column at a time), about 2.3 sqrt(|F|) with CHOLMOD's block solves
+# (340 at 22.6K). A step that needs more than half of that in new columns factorises instead.
+QDLDL_COLUMNS = 50.0
+CHOLMOD_COLUMNS = 2.3        # times sqrt(|F|)
+# drifting vertices kept before B is factorised afresh (and at most a sixteenth of the factorised
+# support): S grows as the square of the drift
 MAX_DRIFT = 600
+# supports from which CHOLMOD factorises: below, QDLDL factorises faster (0.085 s against 0.11 s
+# at 9.5K rows), above CHOLMOD (0.45 s against 0.58 s at 22.6K)
+CHOLMOD_FROM = 12000
 BLOCK = 128                  # right-hand sides per block solve (memory: |F| x BLOCK doubles)
-COLUMN_COST = 1.0 / 350      # a block-solve column in units of a factorisation of the same size
 
 
 class SupportFactor:
@@ -42,17 +51,28 @@ class SupportFactor:
     Attributes
     ----------
     work : float, the cost so far in vertices factorised (a factorisation of ``|B|`` rows counts
-        ``|B|``, a column of block solves :data:`COLUMN_COST` of the factor's rows): counted, not
-        timed, so that what depends on it does not depend on the machine's load
+        ``|B|``, a drifting vertex's column its share of a factorisation, :data:`QDLDL_COLUMNS` and
+        :data:`CHOLMOD_COLUMNS`; the few right-hand sides of each step are not counted): counted,
+        not timed, so that what depends on it does not depend on the machine's load
     factorisations : int
     """
 
     def __init__(self, L: sp.spmatrix, w: np.ndarray):
-        L = sp.csc_matrix(L)
-        self.Q = (L.T @ sp.diags(1.0 / np.asarray(w, float)) @ L).tocsc()
-        self.n = L.shape[0]
+        self._L = sp.csc_matrix(L)
+        self._scale = sp.diags(1.0 / np.asarray(w, float))
+        self.n = self._L.shape[0]
         self.work, self.factorisations = 0.0, 0
         self._F = None
+
+    def block(self, rows: np.ndarray, cols: np.ndarray) -> sp.csc_matrix:
+        """``Q[rows][:, cols]`` (sparse), from the columns of L it needs: nothing of the size of
+        the mesh is formed, so that small supports cost little."""
+        return (self._L[:, rows].T @ (self._scale @ self._L[:, cols])).tocsc()
+
+    def _apply(self, B: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``Q_BB x`` for (|B|, k) ``x``."""
+        LB = self._L[:, B]
+        return LB.T @ (self._scale @ (LB @ x))
 
     def solve(self, B: np.ndarray, b: np.ndarray) -> np.ndarray:
         """``x = Q_BB^-1 b``.
@@ -72,24 +92,37 @@ class SupportFactor:
         rhs = b.reshape(len(B), -1)
         if self._F is None or not self._near(B):
             self._factorise(B)
-        QBB = self.Q[B][:, B]
         try:
             x = self._bordered(B, rhs)
-            x = x + self._bordered(B, rhs - QBB @ x)
+            if not np.array_equal(B, self._F):
+                x = x + self._bordered(B, rhs - self._apply(B, x))
         except sla.LinAlgWarning:          # S ill-conditioned: solve on B itself
             self._factorise(B)
             x = self._bordered(B, rhs)
-            x = x + self._bordered(B, rhs - QBB @ x)
         if not np.all(np.isfinite(x)):
             raise RuntimeError("non-finite solution")
         return x.reshape(b.shape)
 
     def _factorise(self, B: np.ndarray) -> None:
-        from cholespy import CholeskySolverD, MatrixType
+        QBB = self.block(B, B)
+        if len(B) >= CHOLMOD_FROM:
+            from cholespy import CholeskySolverD, MatrixType
 
-        QBB = sp.coo_matrix(self.Q[B][:, B])
-        self._chol = CholeskySolverD(len(B), QBB.row.astype(np.int32), QBB.col.astype(np.int32),
-                                     QBB.data.astype(float), MatrixType.COO)
+            C = QBB.tocoo()
+            chol = CholeskySolverD(len(B), C.row.astype(np.int32), C.col.astype(np.int32),
+                                   C.data.astype(float), MatrixType.COO)
+            self._solve = chol.solve
+            self._columns = CHOLMOD_COLUMNS * np.sqrt(len(B))
+        else:
+            import qdldl
+
+            ldl = qdldl.Solver(sp.triu(QBB, format="csc"), upper=True)
+
+            def solve(b, x):
+                x[:] = ldl.solve(b) if b.ndim == 1 else np.column_stack(
+                    [ldl.solve(np.ascontiguousarray(column)) for column in b.T])
+            self._solve = solve
+            self._columns = QDLDL_COLUMNS
         self._F = B.copy()
         self._position = np.full(self.n, -1)
         self._position[B] = np.arange(len(B))
@@ -106,7 +139,8 @@ class SupportFactor:
         factorised = self._position >= 0
         drift = np.flatnonzero(inside ^ factorised)
         new = np.setdiff1d(drift, self._drift)
-        if len(np.union1d(self._drift, drift)) > MAX_DRIFT:
+        if (len(np.union1d(self._drift, drift)) > min(MAX_DRIFT, len(self._F) / 16)
+                or len(new) > self._columns / 2):
             return False
         if len(new):
             self._add_columns(new)
@@ -116,20 +150,21 @@ class SupportFactor:
         """Columns of G and rows of S for the vertices ``new``."""
         F = self._F
         outside = self._position[new] < 0
-        columns = self.Q[F][:, new[outside]]
+        columns = self.block(F, new[outside])
         G_new = sp.hstack([columns, sp.csc_matrix((np.ones((~outside).sum()),
                                                    (self._position[new[~outside]],
                                                     np.arange((~outside).sum()))),
                                                   shape=(len(F), (~outside).sum()))]).tocsc()
         new = np.concatenate([new[outside], new[~outside]])
         Z = self._block_solve(G_new.toarray())
+        self.work += len(new) * len(F) / self._columns
         G_all = sp.hstack([self._G, G_new]).tocsc()
         H = np.zeros((len(new), len(self._drift) + len(new)))
         added = np.concatenate([self._drift, new])
         rows_out = self._position[new] < 0
         cols_out = self._position[added] < 0
         if rows_out.any() and cols_out.any():
-            H[np.ix_(rows_out, cols_out)] = self.Q[new[rows_out]][:, added[cols_out]].toarray()
+            H[np.ix_(rows_out, cols_out)] = self.block(new[rows_out], added[cols_out]).toarray()
         S_new = H - (G_all.T @ Z).T
         m = len(self._drift)
         S = np.zeros((m + len(new), m + len(new)))
@@ -144,10 +179,9 @@ class SupportFactor:
         for start in range(0, rhs.shape[1], BLOCK):
             part = np.ascontiguousarray(rhs[:, start:start + BLOCK])
             x = np.zeros_like(part)
-            self._chol.solve(part if part.shape[1] > 1 else part[:, 0], x if part.shape[1] > 1
+            self._solve(part if part.shape[1] > 1 else part[:, 0], x if part.shape[1] > 1
                              else x[:, 0])
             out[:, start:start + BLOCK] = x
-        self.work += rhs.shape[1] * COLUMN_COST * len(self._F)
         return out
 
     def _bordered(self, B: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -171,7 +205,10 @@ class SupportFactor:
             where = np.searchsorted(B, added[is_added])
             small[is_added] += rhs[where]
             S = self._S[np.ix_(idx, idx)]
-            scale = 1.0 / np.sqrt(np.abs(np.diag(S)))         # equilibrated: rcond means rounding
+            diagonal = np.abs(np.diag(S))
+            if not np.all(np.isfinite(diagonal) & (diagonal > 0)):
+                raise sla.LinAlgWarning("a zero pivot of the Schur complement")
+            scale = 1.0 / np.sqrt(diagonal)                  # equilibrated: rcond means rounding
             with warnings.catch_warnings():
                 warnings.simplefilter("error", sla.LinAlgWarning)
                 c = scale[:, None] * sla.solve(scale[:, None] * S * scale, scale[:, None] * small,

@@ -326,7 +326,7 @@ def _equality_solve(problem: qp.Problem, active: np.ndarray, s: np.ndarray, fact
     w, y = problem.w, problem.y
     B = np.flatnonzero(active)
     B = B[B != y]
-    q = factor.Q[B][:, [y]].toarray().ravel()                    # Q_By
+    q = factor.block(B, np.array([y])).toarray().ravel()         # Q_By
     s = s.copy()
     s[y] = 1.0
     exact = problem.formulation == "exact"

@@ -27,9 +27,9 @@ def test_drifting_supports_solve_as_a_direct_factorisation():
     solver = factor.SupportFactor(L, w)
     rng = np.random.default_rng(1)
     outside = np.setdiff1d(mesh.ring(F, 2), F)
+    leaving, joining = rng.permutation(F), rng.permutation(outside)
     for step in range(6):
-        removed = rng.choice(F, 3 * step, replace=False)
-        added = rng.choice(outside, 4 * step, replace=False)
+        removed, added = leaving[:step], joining[:step + 1]
         B = np.union1d(np.setdiff1d(F, removed), added)
         b = rng.normal(size=(len(B), 2))
         x = solver.solve(B, b)
@@ -39,8 +39,8 @@ def test_drifting_supports_solve_as_a_direct_factorisation():
 
 
 def test_a_drift_beyond_the_limit_refactorises():
-    """A support that drifts by more than MAX_DRIFT vertices is factorised afresh, and solves
-    as before."""
+    """A support that drifts by more than its limit (MAX_DRIFT vertices, a sixteenth of the
+    support) is factorised afresh, and solves as before."""
     mesh, L, w, Q, F = _setup()
     solver = factor.SupportFactor(L, w)
     solver.solve(F, np.ones(len(F)))
