@@ -49,9 +49,20 @@ PREDICT_FROM = 5000
 PREDICTED_RINGS = 2
 # the active set's patience for |f| (B_t) from the coarse kernel: on the 28K bunny (centre 23892,
 # benchmarks/bench_large_support.py) B_t at t_max/64 converges in 38 iterations
-# (1.4 s, whole-mesh Clarabel 20 s) whose changes rise for at most 4 iterations before a new low;
+# (1.3 s, whole-mesh clarabel-faer 19 s) whose changes rise for at most 4 iterations before a new low;
 # at t_max/16 they rise from the second on and it never converges: it stops after 8 (about 4 s)
 EXACT_PREDICTED_PATIENCE = 6
+# B_t from its limit G/G(y,y) where the support is most of the mesh (scales above about 0.7 on the
+# 28K bunny, benchmarks/bench_large_support.py): a vertex of the wrong sign flips its sign (the
+# support, hence the factorisation, stays) up to LIMIT_FLIPS times, then leaves the support; the
+# removal rule alone cycles there (the zero band it opens along the nodal line makes the budget's
+# multiplier negative, and every vertex outside then joins). Patience and budget as for the coarse
+# start. Tried from LIMIT_FROM t_max on (t_max = sum w |limit|): below it fails (0.6 and 0.7 on
+# the bunny), and a failure costs at most LIMIT_BUDGET factorisations.
+LIMIT_FLIPS = 2
+LIMIT_PATIENCE = 8
+LIMIT_BUDGET = 2.0
+LIMIT_FROM = 0.5
 
 
 @dataclass(frozen=True)
@@ -75,7 +86,8 @@ class LocalSolution:
 
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
-          start_t: float | None = None, factor: SupportFactor | None = None) -> LocalSolution:
+          start_t: float | None = None, factor: SupportFactor | None = None,
+          limit: np.ndarray | None = None) -> LocalSolution:
     """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
     ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
     :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
@@ -88,7 +100,10 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     start : (n,) float, optional, a kernel of the same centre at the budget ``start_t`` (warm start)
     start_t : float, the budget of ``start``
     factor : a :class:`msk.factor.SupportFactor` of ``problem.L`` and ``problem.w`` to reuse (the
-        scales of one centre share one: from t_max/2 on their supports are the same)
+        scales of one centre share one: neighbouring scales' supports differ at their edges)
+    limit : (n,) float, optional, B_t's limit ``G(., y) / G(y, y)``: where B_t's start region
+        is over :data:`LARGE` of the mesh, the active set with sign flips
+        (:data:`LIMIT_FLIPS`) starts from its support and signs before the whole mesh is tried
     """
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
@@ -96,19 +111,17 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # over LARGE of the mesh the working set is the whole-mesh solve, and B_t's active set does
     # not settle its sign pattern (benchmarks/bench_large_support.py: 40 iterations from the coarse
     # start at t_max/16 and t_max/4 on the bunny, none converged); P_t's converges (12 iterations,
-    # 2 factorisations at t_max/4)
+    # 3 factorisations at t_max/4)
     large = region.sum() > LARGE * problem.n
     skipped = {"method": "local", "start_region": int(region.sum()),
                "skipped": f"start region over {LARGE:g} of the vertices"}
     if large and exact:
-        seconds = time.perf_counter() - begin
-        return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
-                             attempts=[skipped | {"seconds": seconds}])
+        return _from_limit(problem, limit, factor, begin, skipped)
     attempts = []
     # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
     # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
-    # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (8 factorisations) through
+    # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (27 factorisations) through
     f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
                                patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40,
                                factor=factor)
@@ -133,6 +146,27 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         f, cert, method = None, None, "none"
     return LocalSolution(f=f, certificate=cert, method=method, seconds=time.perf_counter() - begin,
                          attempts=attempts)
+
+
+def _from_limit(problem: qp.Problem, limit, factor, begin, skipped) -> LocalSolution:
+    """B_t on a support of most of the mesh: the active set with sign flips from the support and
+    signs of the limit ``G/G(y,y)`` (not tried if ``limit`` is None or t is below
+    :data:`LIMIT_FROM` t_max); f None if it fails."""
+    attempts = []
+    if limit is not None and problem.t >= LIMIT_FROM * float(problem.w @ np.abs(limit)):
+        region = np.abs(limit) > SUPPORT_TOL
+        region[problem.y] = True
+        f, _, info = active_set(problem, region, np.where(region, np.sign(limit), 0.0),
+                                patience=LIMIT_PATIENCE, budget=LIMIT_BUDGET, flips=LIMIT_FLIPS,
+                                factor=factor)
+        cert = certify_problem(problem, f) if f is not None else None
+        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": "limit"})
+        if cert is not None and cert.passed and not cert.amplified:
+            return LocalSolution(f=f, certificate=cert, method="active-set",
+                                 seconds=time.perf_counter() - begin, attempts=attempts)
+    seconds = time.perf_counter() - begin
+    return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
+                         attempts=attempts + [skipped | {"seconds": seconds}])
 
 
 def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
@@ -199,7 +233,8 @@ def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:
 
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,
-               max_iter: int = 100, budget: float = 40.0, factor: SupportFactor | None = None):
+               max_iter: int = 100, budget: float = 40.0, flips: int = 0,
+               factor: SupportFactor | None = None):
     """Primal-dual active set iterations from the support ``region``.
 
     Parameters
@@ -216,6 +251,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         this many factorisations of the first support (an interior-point solve of that size costs
         about forty; counted in vertices, not seconds, so that the path taken, hence the kernel's
         last bits, does not depend on the machine's load)
+    flips : exact form: a vertex of the support whose value has the wrong sign flips its sign
+        (stays in the support) up to this many times, then leaves it; 0: it leaves at once
     factor : the :class:`msk.factor.SupportFactor` to solve with (a new one if None)
 
     Returns
@@ -234,6 +271,7 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
     best, stalled, seen = np.inf, 0, set()
     factor = SupportFactor(L, w) if factor is None else factor
     f, first, work, factorisations = None, int(active.sum()), factor.work, factor.factorisations
+    flipped = np.zeros(n, int)
     for iteration in range(1, max_iter + 1):
         try:
             f, lam, mu, s = _equality_solve(problem, active, s if exact else np.ones(n), factor)
@@ -243,13 +281,16 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         g = gradient(L, w, f)
         keep = active & (s * f > 0)
         keep[y] = True
+        flip = active & ~keep & (flipped < flips) if exact else np.zeros(n, bool)
         add = _additions(L, g, lam, mu, exact, active)
         changes = int((active & ~keep).sum() + add.sum())
         if changes == 0:
             return f, active, _info("active-set", iteration, active, begin) | {
                 "factorisations": factor.factorisations - factorisations}
         if exact:
-            s = np.where(add, -np.sign(g + mu), s)
+            flipped += flip
+            keep |= flip
+            s = np.where(add, -np.sign(g + mu), np.where(flip, -s, s))
         active = keep | add
         s = np.where(active, s, 0.0)
         key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes())

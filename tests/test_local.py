@@ -155,3 +155,32 @@ def test_family_pool_over_centres(meshes):
     for row_p, row_s, y in zip(pooled, serial, ys, strict=True):
         for a, b in zip(row_p, row_s, strict=True):
             assert a.y == y and np.array_equal(a.values, b.values)
+
+
+@pytest.mark.parametrize("scale", [0.75, 0.9])
+def test_biharmonic_near_its_limit_starts_from_the_limit(meshes, scale):
+    """B_t whose support is most of the mesh: the active set with sign flips from the support and
+    signs of G/G(y,y) certifies, and equals whole-mesh Clarabel (an independent solve) to 1e-6."""
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    K = kernel(mesh, y, "biharmonic", scale=scale)
+    assert K.solver == "local" and K.attempts[0]["start"] == "limit"
+    reference = kernel(mesh, y, "biharmonic", scale=scale, solver="clarabel").values
+    assert np.abs(K.values - reference).max() <= 1e-6
+
+
+def test_flips_keep_the_support_where_removals_cycle(meshes):
+    """From the limit's signs at 0.9 t_max the removal rule alone does not reach a fixed point in
+    the iterations that the flips need (the flips: no vertex leaves the support)."""
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    problem = _problem(mesh, y, "biharmonic", "exact", 0.9)
+    limit = msk.global_biharmonic_kernel(mesh, y).limit
+    region = np.abs(limit) > 0
+    signs = np.sign(limit)
+    f, _, info = local.active_set(problem, region, signs, flips=2, patience=8)
+    assert f is not None and certify(problem.L, problem.w, y, problem.t, f, zero_mean=True,
+                                     formulation="exact").passed
+    g, _, _ = local.active_set(problem, region, signs, flips=0, patience=8,
+                               max_iter=info["iterations"])
+    assert g is None
