@@ -13,11 +13,13 @@ tolerance. Writes
   one whole-mesh ``clarabel-faer`` kernel at t_max/4 (the target: at most twice that), a fixed
   absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory;
 - with ``--results PATH`` (the workflow's rule bench_solvers), all of them in one tidy CSV there.
+- with ``--family``, only the family and the kernels it is compared with (about five minutes):
+  ``benchmarks/out/bench_solvers_family.csv``.
 
 t_max is computed once per centre and passed to both solvers (its time is reported apart); the
 mesh's Laplacian, areas and adjacency are built before timing. Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_solvers.py [--quick]
+    .venv/bin/python benchmarks/bench_solvers.py [--quick | --family]
 """
 
 from __future__ import annotations
@@ -51,6 +53,9 @@ def main() -> None:
     parser.add_argument("--results-md", help="and its Markdown rendering there")
     parser.add_argument("--memory", action="store_true",
                         help="only the peak-memory rows, replaced in bench_solvers_extra.csv")
+    parser.add_argument("--family", action="store_true",
+                        help="only the 20-scale family at the first centre and the kernels it is "
+                        "compared with, into bench_solvers_family.csv")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -63,6 +68,12 @@ def main() -> None:
         kept = pd.read_csv(path) if path.exists() else pd.DataFrame({"measure": []})
         rows = pd.DataFrame(_memory(bunny, centres[0], quick=args.quick))
         pd.concat([kept[kept.measure != "memory"], rows]).to_csv(path, index=False)
+        print(rows.to_markdown(index=False, floatfmt=".4g"))
+        return
+
+    if args.family:
+        rows = pd.DataFrame(_family(bunny, centres[0], _baselines(bunny, centres[0]), 20))
+        rows.to_csv(out / "bench_solvers_family.csv", index=False)
         print(rows.to_markdown(index=False, floatfmt=".4g"))
         return
 
@@ -176,6 +187,20 @@ def _summary(table: pd.DataFrame) -> pd.DataFrame:
     return med.merge(stats.reset_index(), on=["kind", "scale"]).rename(
         columns={"auto": "auto_seconds", "clarabel": "clarabel_seconds",
                  "clarabel-faer": "clarabel_faer_seconds"})
+
+
+def _baselines(mesh, y) -> pd.DataFrame:
+    """The rows of :func:`_table` that :func:`_family` compares with, alone: per kind, Clarabel and
+    auto at t_max and clarabel-faer at t_max/4 (seconds)."""
+    rows = []
+    for kind in KINDS:
+        t_max = tmax(mesh, y, kind)
+        for solver, scale in (("clarabel", 1.0), ("auto", 1.0), ("clarabel-faer", 1 / 4)):
+            start = time.perf_counter()
+            kernel(mesh, y, kind, scale=scale, t_max=t_max, solver=solver)
+            rows.append({"kind": kind, "centre": y, "scale": scale, "solver": solver,
+                         "seconds": time.perf_counter() - start})
+    return pd.DataFrame(rows)
 
 
 def _family(mesh, y, table, n_scales: int) -> list[dict]:
