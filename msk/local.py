@@ -52,15 +52,20 @@ PREDICTED_RINGS = 2
 # (1.3 s, whole-mesh clarabel-faer 19 s) whose changes rise for at most 4 iterations before a new low;
 # at t_max/16 they rise from the second on and it never converges: it stops after 8 (about 4 s)
 EXACT_PREDICTED_PATIENCE = 6
-# B_t from its limit G/G(y,y) where the support is most of the mesh (scales above about 0.7 on the
+# B_t from its limit G/G(y,y) where the support is most of the mesh (scales from about 0.3 on the
 # 28K bunny, benchmarks/bench_large_support.py): a vertex of the wrong sign flips its sign (the
 # support, hence the factorisation, stays) up to LIMIT_FLIPS times, then leaves the support; the
 # removal rule alone cycles there (the zero band it opens along the nodal line makes the budget's
-# multiplier negative, and every vertex outside then joins). Patience and budget as for the coarse
-# start. Tried from LIMIT_FROM t_max on (t_max = sum w |limit|): below it fails (0.6 and 0.7 on
-# the bunny), and a failure costs at most LIMIT_BUDGET factorisations.
-LIMIT_FLIPS = 2
-LIMIT_PATIENCE = 8
+# multiplier negative, and every vertex outside then joins). All the flips at once overshoot (the
+# nodal line moves past the band flipped, more so as t falls and the multipliers grow): each
+# iteration makes only the LIMIT_DAMPING strongest of each kind of change (at least
+# MIN_CHANGES). Tried from LIMIT_FROM t_max on (t_max = sum w |limit|): at 0.25 it does not
+# settle in 120 iterations.
+LIMIT_FLIPS = 8
+LIMIT_DAMPING = 0.25
+MIN_CHANGES = 8
+LIMIT_PATIENCE = 20
+LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
 LIMIT_FROM = 0.5
 
@@ -157,7 +162,8 @@ def _from_limit(problem: qp.Problem, limit, factor, begin, skipped) -> LocalSolu
         region = np.abs(limit) > SUPPORT_TOL
         region[problem.y] = True
         f, _, info = active_set(problem, region, np.where(region, np.sign(limit), 0.0),
-                                patience=LIMIT_PATIENCE, budget=LIMIT_BUDGET, flips=LIMIT_FLIPS,
+                                patience=LIMIT_PATIENCE, max_iter=LIMIT_ITERATIONS,
+                                budget=LIMIT_BUDGET, flips=LIMIT_FLIPS, damping=LIMIT_DAMPING,
                                 factor=factor)
         cert = certify_problem(problem, f) if f is not None else None
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": "limit"})
@@ -234,7 +240,7 @@ def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,
                max_iter: int = 100, budget: float = 40.0, flips: int = 0,
-               factor: SupportFactor | None = None):
+               damping: float = 1.0, factor: SupportFactor | None = None):
     """Primal-dual active set iterations from the support ``region``.
 
     Parameters
@@ -253,6 +259,9 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         last bits, does not depend on the machine's load)
     flips : exact form: a vertex of the support whose value has the wrong sign flips its sign
         (stays in the support) up to this many times, then leaves it; 0: it leaves at once
+    damping : the fraction of each kind of change (flips, removals, additions) made per
+        iteration, the strongest (at least :data:`MIN_CHANGES`); the others wait, their vertices
+        as they were
     factor : the :class:`msk.factor.SupportFactor` to solve with (a new one if None)
 
     Returns
@@ -287,13 +296,19 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         if changes == 0:
             return f, active, _info("active-set", iteration, active, begin) | {
                 "factorisations": factor.factorisations - factorisations}
+        if damping < 1.0:
+            leave = _strongest(active & ~keep & ~flip, np.abs(f), damping)
+            flip = _strongest(flip, np.abs(f), damping)
+            add = _strongest(add, np.abs(g + mu) - lam if exact else -(g + mu + lam), damping)
+            keep = active & ~leave
         if exact:
             flipped += flip
             keep |= flip
             s = np.where(add, -np.sign(g + mu), np.where(flip, -s, s))
         active = keep | add
         s = np.where(active, s, 0.0)
-        key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes())
+        # with flips the counts are part of the state: the same signs may follow other counts
+        key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes() + flipped.tobytes())
         if key in seen:
             break
         seen.add(key)
@@ -413,6 +428,18 @@ def _additions(L, g, lam, mu, exact: bool, inside: np.ndarray) -> np.ndarray:
         ring = ring | (abs(L) @ ring > 0)
         near = violators & ring
     return near
+
+
+def _strongest(chosen: np.ndarray, score: np.ndarray, fraction: float) -> np.ndarray:
+    """(n,) bool: of the vertices ``chosen``, the ``fraction`` (at least :data:`MIN_CHANGES`)
+    of highest ``score`` (ties by vertex order)."""
+    which = np.flatnonzero(chosen)
+    count = max(MIN_CHANGES, int(np.ceil(fraction * len(which))))
+    if len(which) <= count:
+        return chosen
+    kept = np.zeros_like(chosen)
+    kept[which[np.argsort(-score[which], kind="stable")[:count]]] = True
+    return kept
 
 
 def _info(method, iterations, active, begin) -> dict:

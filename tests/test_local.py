@@ -171,16 +171,32 @@ def test_biharmonic_near_its_limit_starts_from_the_limit(meshes, scale):
 
 def test_flips_keep_the_support_where_removals_cycle(meshes):
     """From the limit's signs at 0.9 t_max the removal rule alone does not reach a fixed point in
-    the iterations that the flips need (the flips: no vertex leaves the support)."""
+    the iterations that the damped flips need."""
     mesh = meshes["cow"]
     y = _centre(mesh)
     problem = _problem(mesh, y, "biharmonic", "exact", 0.9)
     limit = msk.global_biharmonic_kernel(mesh, y).limit
     region = np.abs(limit) > 0
     signs = np.sign(limit)
-    f, _, info = local.active_set(problem, region, signs, flips=2, patience=8)
+    f, _, info = local.active_set(problem, region, signs, flips=local.LIMIT_FLIPS,
+                                  damping=local.LIMIT_DAMPING, patience=local.LIMIT_PATIENCE)
     assert f is not None and certify(problem.L, problem.w, y, problem.t, f, zero_mean=True,
                                      formulation="exact").passed
     g, _, _ = local.active_set(problem, region, signs, flips=0, patience=8,
                                max_iter=info["iterations"])
     assert g is None
+
+
+def test_strongest_keeps_the_highest_scores():
+    """Damping keeps ceil(fraction * count) of the chosen vertices, at least MIN_CHANGES, those of
+    highest score, and never a vertex not chosen."""
+    n = 100
+    chosen = np.zeros(n, bool)
+    chosen[::2] = True                                   # 50 vertices
+    score = np.arange(n, dtype=float)
+    kept = local._strongest(chosen, score, 0.25)         # ceil(12.5) = 13 of them
+    assert kept.sum() == 13 and not (kept & ~chosen).any()
+    assert np.array_equal(np.flatnonzero(kept), np.arange(74, 100, 2))
+    few = local._strongest(chosen, score, 0.01)          # at least MIN_CHANGES
+    assert few.sum() == local.MIN_CHANGES
+    assert np.array_equal(local._strongest(chosen, score, 1.0), chosen)
