@@ -53,7 +53,7 @@ PREDICTED_RINGS = 2
 # at t_max/16 they rise from the second on and it never converges: it stops after 8 (about 4 s)
 EXACT_PREDICTED_PATIENCE = 6
 # B_t from its limit G/G(y,y) where the support is most of the mesh (the scales of the B_t family
-# of benchmarks/bench_solvers.py --family from 0.5 on; its methods column): a vertex of the wrong
+# of benchmarks/bench_solvers.py --family from a third on; its methods column): a vertex of the wrong
 # sign flips its sign (the support, hence the factorisation, stays) up to LIMIT_FLIPS times, then
 # leaves the support; the removal rule alone cycles there (the zero band it opens along the nodal
 # line makes the budget's multiplier negative, and every vertex outside then joins). All the
@@ -67,7 +67,7 @@ MIN_CHANGES = 8
 LIMIT_PATIENCE = 20
 LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
-LIMIT_FROM = 0.5
+LIMIT_FROM = 0.33
 
 
 @dataclass(frozen=True)
