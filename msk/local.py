@@ -52,15 +52,16 @@ PREDICTED_RINGS = 2
 # (1.3 s, whole-mesh clarabel-faer 19 s) whose changes rise for at most 4 iterations before a new low;
 # at t_max/16 they rise from the second on and it never converges: it stops after 8 (about 4 s)
 EXACT_PREDICTED_PATIENCE = 6
-# B_t from its limit G/G(y,y) where the support is most of the mesh (the scales of the B_t family
-# of benchmarks/bench_solvers.py --family from a third on; its methods column): a vertex of the wrong
-# sign flips its sign (the support, hence the factorisation, stays) up to LIMIT_FLIPS times, then
-# leaves the support; the removal rule alone cycles there (the zero band it opens along the nodal
-# line makes the budget's multiplier negative, and every vertex outside then joins). All the
-# flips at once overshoot (the nodal line moves past the band flipped, more so as t falls and
-# the multipliers grow): each iteration makes only the LIMIT_DAMPING strongest of each kind of
-# change (at least MIN_CHANGES). Tried from LIMIT_FROM t_max on (t_max = sum w |limit|): lower,
-# the changes stop falling at most centres, and the iterations before the whole mesh are lost.
+# B_t from its limit G/G(y,y) where the support is most of the mesh (the scales of the B_t
+# family of benchmarks/bench_solvers.py --family from a third on; its methods column): a vertex
+# of the wrong sign flips its sign (the support, hence the factorisation, stays) up to
+# LIMIT_FLIPS times, then leaves the support; the removal rule alone cycles there (the zero band
+# it opens along the nodal line makes the budget's multiplier negative, and every vertex outside
+# then joins). All the flips at once overshoot (the nodal line moves past the band flipped, more
+# so as t falls and the multipliers grow): each iteration makes only the LIMIT_DAMPING strongest
+# of each kind of change (at least MIN_CHANGES). Tried from LIMIT_FROM t_max on (t_max =
+# sum w |limit|): lower, the changes stop falling at most centres, and the iterations before the
+# whole mesh are lost.
 LIMIT_FLIPS = 8
 LIMIT_DAMPING = 0.25
 MIN_CHANGES = 8
