@@ -16,6 +16,11 @@ from msk.errors import MeshError
 from msk.graph import Graph
 
 POINT_FORMATS = (".ply", ".xyz", ".npy")
+# robust-laplacian's intrinsic Delaunay flips leave an edge whose cotangent weight is above
+# -1e-6 (geometry-central's flipToDelaunay, delaunayEPS): such a weight is Delaunay to that
+# tolerance and is taken as zero (cotangent weights have no units; a 32K-point cloud of the human
+# has one of -1.6e-7)
+DELAUNAY_EPS = 1e-6
 
 
 class PointCloud(Graph):
@@ -50,12 +55,7 @@ class PointCloud(Graph):
         name = name or "points"
         V = _validated_points(V, n_neighbors, name)
         L, M = robust_laplacian.point_cloud_laplacian(V, mollify_factor=mollify, n_neighbors=n_neighbors)
-        L = sp.csr_matrix(L)
-        W = -(L - sp.diags(L.diagonal()))
-        # intrinsic Delaunay weights are non-negative up to rounding
-        W.data[(W.data < 0) & (W.data > -1e-12 * np.abs(W.data).max())] = 0.0
-        W.eliminate_zeros()
-        super().__init__(W, M.diagonal(), name=name)
+        super().__init__(delaunay_weights(L), M.diagonal(), name=name)
         self.mass_kind = "robust-laplacian"
         self.V = V
         self.V.setflags(write=False)
@@ -69,6 +69,17 @@ class PointCloud(Graph):
     def summary(self) -> dict:
         """Sizes, masses and conditioning as a plain dict (what ``msk info`` prints)."""
         return {"points": self.n_vertices, "n_neighbors": self.n_neighbors} | super().summary()
+
+
+def delaunay_weights(L: sp.spmatrix) -> sp.csr_matrix:
+    """(n, n) edge weights ``-L_ij`` of an intrinsic Delaunay Laplacian, those in
+    ``[-DELAUNAY_EPS, 0)`` set to zero (:data:`DELAUNAY_EPS`); a weight below that stays, and
+    :class:`msk.Graph` names it."""
+    L = sp.csr_matrix(L, dtype=np.float64)
+    W = -(L - sp.diags(L.diagonal())).tocsr()
+    W.data[(W.data < 0) & (W.data >= -DELAUNAY_EPS)] = 0.0
+    W.eliminate_zeros()
+    return W
 
 
 def read_points(path) -> np.ndarray:

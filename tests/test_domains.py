@@ -297,3 +297,20 @@ def test_graph_has_no_ply(tmp_path):
     g = msk.Graph(sp.eye(3, k=1) + sp.eye(3, k=-1))
     with pytest.raises(ValueError, match="a graph has no positions"):
         msk.write_values(tmp_path / "g.ply", np.zeros(3), g)
+
+
+def test_delaunay_weights_within_the_flip_tolerance_are_zero():
+    """A weight of -1.6e-7 (within robust-laplacian's Delaunay tolerance of 1e-6) becomes 0; one
+    of -1e-3 stays, and the Graph built from it names the edge."""
+    from msk.pointcloud import DELAUNAY_EPS, delaunay_weights
+
+    W = np.array([[0.0, 1.0, -1.6e-7], [1.0, 0.0, 0.5], [-1.6e-7, 0.5, 0.0]])
+    L = np.diag(W.sum(axis=1)) - W
+    kept = delaunay_weights(L).toarray()
+    assert kept[0, 2] == 0.0 and kept[2, 0] == 0.0 and kept[0, 1] == 1.0 and kept[1, 2] == 0.5
+    assert 1.6e-7 < DELAUNAY_EPS
+    W[0, 2] = W[2, 0] = -1e-3
+    bad = delaunay_weights(np.diag(W.sum(axis=1)) - W)
+    assert bad[0, 2] == -1e-3
+    with pytest.raises(msk.MeshError, match=r"weight \(0, 2\) = -0.001"):
+        msk.Graph(bad, np.ones(3))
