@@ -13,7 +13,7 @@ tolerance. Writes
   one whole-mesh ``clarabel-faer`` kernel at t_max/4 (the target: at most twice that), a fixed
   absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory;
 - with ``--results PATH`` (the workflow's rule bench_solvers), all of them in one tidy CSV there.
-- with ``--family``, only the family and the kernels it is compared with (about five minutes):
+- with ``--family``, only the family and the kernels it is compared with (about four minutes):
   ``benchmarks/out/bench_solvers_family.csv``.
 
 t_max is computed once per centre and passed to both solvers (its time is reported apart); the
