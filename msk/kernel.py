@@ -204,9 +204,8 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None,
     if scale >= 1.0:
         return _limit_kernel(mesh, y, kind, t, t_max, formulation)
     problem = qp.kernel_problem(mesh, y, kind, t, formulation)
-    limit = global_biharmonic_kernel(mesh, y).limit if kind == "biharmonic" else None
     found = local.solve(mesh, problem, None if start is None else start.values,
-                        None if start is None else start.t, factor, limit)
+                        None if start is None else start.t, factor)
     if found.f is None:
         return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n),
                                 tried=found.attempts)

@@ -36,6 +36,7 @@ from msk import qp
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 from msk.coarse import coarse_kernel, predicted_support
 from msk.factor import SupportFactor
+from msk.spectral import global_biharmonic_kernel
 
 # cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
 START_AREA = {"nonneg": 6.0, "exact": 8.0, "zero_mean": 20.0}
@@ -92,12 +93,11 @@ class LocalSolution:
 
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
-          start_t: float | None = None, factor: SupportFactor | None = None,
-          limit: np.ndarray | None = None) -> LocalSolution:
+          start_t: float | None = None, factor: SupportFactor | None = None) -> LocalSolution:
     """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
     ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
     :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
-    the active set too.
+    the active set too, unless B_t is near its limit (:func:`_from_limit`).
 
     Parameters
     ----------
@@ -107,9 +107,6 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     start_t : float, the budget of ``start``
     factor : a :class:`msk.factor.SupportFactor` of ``problem.L`` and ``problem.w`` to reuse (the
         scales of one centre share one: neighbouring scales' supports differ at their edges)
-    limit : (n,) float, optional, B_t's limit ``G(., y) / G(y, y)``: where B_t's start region
-        is over :data:`LARGE` of the mesh, the active set with sign flips
-        (:data:`LIMIT_FLIPS`) starts from its support and signs before the whole mesh is tried
     """
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
@@ -122,7 +119,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     skipped = {"method": "local", "start_region": int(region.sum()),
                "skipped": f"start region over {LARGE:g} of the vertices"}
     if large and exact:
-        return _from_limit(problem, limit, factor, begin, skipped)
+        return _from_limit(mesh, problem, factor, begin, skipped)
     attempts = []
     # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
@@ -154,11 +151,12 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
                          attempts=attempts)
 
 
-def _from_limit(problem: qp.Problem, limit, factor, begin, skipped) -> LocalSolution:
-    """B_t on a support of most of the mesh: the active set with sign flips from the support and
-    signs of the limit ``G/G(y,y)`` (not tried if ``limit`` is None or t is below
-    :data:`LIMIT_FROM` t_max); f None if it fails."""
+def _from_limit(mesh, problem: qp.Problem, factor, begin, skipped) -> LocalSolution:
+    """B_t on a support of most of the mesh: the active set with sign flips
+    (:data:`LIMIT_FLIPS`) from the support and signs of the limit ``G(., y)/G(y, y)`` (not tried
+    if t is below :data:`LIMIT_FROM` t_max, or for P_t); f None if it fails."""
     attempts = []
+    limit = global_biharmonic_kernel(mesh, problem.y).limit if problem.zero_mean else None
     if limit is not None and problem.t >= LIMIT_FROM * float(problem.w @ np.abs(limit)):
         region = np.abs(limit) > SUPPORT_TOL
         region[problem.y] = True
@@ -309,7 +307,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         active = keep | add
         s = np.where(active, s, 0.0)
         # with flips the counts are part of the state: the same signs may follow other counts
-        key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes() + flipped.tobytes())
+        key = hash(np.flatnonzero(active).tobytes() + s[active].tobytes()
+                   + (flipped.tobytes() if flips else b""))
         if key in seen:
             break
         seen.add(key)
