@@ -31,7 +31,7 @@ include: "rules/common.smk"
 include: "rules/downloads.smk"
 
 
-PRODUCTS = []  # every table and figure of the run; each rules/*.smk adds its own
+PRODUCTS = []  # every table (CSV and Markdown) and figure of the run; each rules/*.smk adds its own
 
 
 include: "rules/kernels.smk"
@@ -115,9 +115,11 @@ rule html_report:
 
 rule provenance:
     """Commit, config, date, machine and package versions, beside the outputs; and the manifest,
-    each table and figure with the rule, commit and code that wrote it (msk/repro/manifest.py)."""
+    each table and figure with the rule, commit and code that wrote it (msk/repro/manifest.py),
+    the report's verdicts too."""
     input:
         PRODUCTS,
+        rules.report.output,
     output:
         results=f"{RESULTS}/provenance.json",
         figures=f"{FIGURES}/provenance.json",

@@ -6,11 +6,17 @@ include: "applications_shards.smk"
 
 PRODUCTS += [
     f"{RESULTS}/interpolation.csv",
+    f"{RESULTS}/interpolation.md",
     f"{FIGURES}/figure7.png",
+    f"{RESULTS}/correspondence_meshes.csv",
+    f"{RESULTS}/correspondence_meshes.md",
     f"{RESULTS}/correspondence.csv",
+    f"{RESULTS}/correspondence_curves.csv",
     f"{RESULTS}/correspondence_summary.csv",
+    f"{RESULTS}/correspondence_summary.md",
     f"{FIGURES}/correspondence_curves.png",
     f"{RESULTS}/separation.csv",
+    f"{RESULTS}/separation.md",
     f"{FIGURES}/figure8.png",
     f"{FIGURES}/figure9.png",
 ]

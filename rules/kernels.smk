@@ -8,12 +8,18 @@ FIG1_KERNELS = [kernel_file(FIG1["mesh"], "biharmonic", s, FIG1["y"]) for s in F
 
 PRODUCTS += [
     f"{RESULTS}/datasets.csv",
+    f"{RESULTS}/datasets.md",
     f"{FIGURES}/gallery.png",
     f"{FIGURES}/figure1.png",
+    f"{RESULTS}/figure1_supports.csv",
     f"{FIGURES}/figure2.png",
+    f"{RESULTS}/figure2_1d.csv",
+    f"{RESULTS}/figure2_1d.md",
     *[f"{FIGURES}/figure4_{m}.png" for m in FIG4["meshes"]],
     f"{RESULTS}/limits.csv",
+    f"{RESULTS}/limits.md",
     f"{RESULTS}/solver_agreement.csv",
+    f"{RESULTS}/solver_agreement.md",
     f"{RESULTS}/support_growth.csv",
 ]
 

@@ -4,7 +4,7 @@
 include: "robustness_shards.smk"
 
 
-PRODUCTS += [f"{RESULTS}/robustness_{e}.csv" for e in EXPERIMENTS]
+PRODUCTS += [f"{RESULTS}/robustness_{e}.{ext}" for e in EXPERIMENTS for ext in ("csv", "md")]
 PRODUCTS += [f"{FIGURES}/robustness_{e}.png" for e in EXPERIMENTS]
 PRODUCTS += [f"{FIGURES}/figure5.png"]
 

@@ -10,12 +10,15 @@ PRODUCTS += [
     f"{RESULTS}/table1.csv",
     f"{RESULTS}/table1.md",
     f"{RESULTS}/table1_slopes.csv",
+    f"{RESULTS}/table1_slopes.md",
     f"{FIGURES}/table1_loglog.png",
     f"{FIGURES}/figure6.png",
     f"{RESULTS}/figure6.csv",
+    f"{RESULTS}/figure6_summary.csv",
+    f"{RESULTS}/figure6.md",
 ]
 if config["bench_solvers"]:
-    PRODUCTS += [f"{RESULTS}/bench_solvers.csv"]
+    PRODUCTS += [f"{RESULTS}/bench_solvers.csv", f"{RESULTS}/bench_solvers.md"]
 
 
 rule table1_time:

@@ -157,3 +157,27 @@ def test_every_rule_that_runs_a_script_has_its_code_hash_and_resources():
             if script and name not in local and "resources:" not in body:
                 missing.append(f"{name}: no resources")
     assert missing == []
+
+
+def test_the_manifest_lists_every_table_and_figure_the_run_writes():
+    """The provenance rule's inputs (the manifest's rows) against the outputs of every job of the
+    smoke run's plan in its results and figures folders: a table or figure a rule writes there
+    without it would carry no commit or code hash (the Markdown tables, the report's verdicts and
+    five other CSV tables did until they were added)."""
+    import re
+    import subprocess
+    import sys
+
+    plan = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--forceall", "--nolock",
+                           "--configfile", "config/smoke.yaml"], cwd=REPO, capture_output=True,
+                          text=True, check=True).stdout
+    jobs = re.findall(r"^(?:local)?rule (\w+):\n((?:    .*\n)*)", plan, re.M)
+    def files(body, field):
+        found = re.search(rf"^    {field}: (.*)$", body, re.M)
+        return set(found.group(1).split(", ")) if found else set()
+    listed = set().union(*(files(body, "input") for name, body in jobs if name == "provenance"))
+    own = set().union(*(files(body, "output") for name, body in jobs
+                        if name in ("provenance", "html_report", "check_verdicts")))
+    written = {path for _, body in jobs for path in files(body, "output")
+               if path.startswith(("work/smoke/results/", "work/smoke/paper_figures/"))}
+    assert listed and sorted(written - own - listed) == []
