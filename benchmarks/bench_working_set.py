@@ -1,0 +1,73 @@
+"""Benchmark: the working set's start region where ``auto``'s active set fails, against whole-mesh Clarabel.
+
+On the 53.5K subdivided human (the hard-mesh corpus's ``human-subdivided50000``, Table 1's
+``human-subdivided53514``; or ``--mesh``), P_t at t_max/256 at the Table 1 centres where ``auto``
+went to the whole mesh in the paper run (``results/paper/table1.csv``: 27351 and 14437; or
+``--centres``): whole-mesh ``clarabel-faer`` (the baseline), ``auto`` itself, and
+:func:`msk.local.working_set` (up to 8 rounds) from two regions after the active set's failed
+attempt from the ring start:
+
+- ``rings``: the ring start and the active set's last support (what ``auto`` gives it; 4 rounds);
+- ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`).
+
+Prints and writes ``benchmarks/out/bench_working_set.csv``: per row the centre, the start, the
+rounds, whether the certificate passed, the part's vertices, seconds, and the baseline's seconds
+over these. Run from the repository root (about 3 minutes)::
+
+    .venv/bin/python benchmarks/bench_working_set.py [--mesh NAME] [--centres 27351,14437]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import pandas as pd
+
+import msk
+from msk import local, qp
+from msk.repro import hard_meshes
+from msk.repro.workflow import write_table
+
+SCALE = 1 / 256
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--mesh", default="human-subdivided50000", help="a mesh name")
+    parser.add_argument("--centres", default="27351,14437", help="comma-separated vertices")
+    args = parser.parse_args()
+    out = Path("benchmarks/out")
+    out.mkdir(parents=True, exist_ok=True)
+    mesh = (hard_meshes.build(args.mesh) if args.mesh in hard_meshes.CORPUS
+            else msk.load_mesh(args.mesh))
+    rows = []
+    for y in (int(c) for c in args.centres.split(",")):
+        t = SCALE * msk.tmax(mesh, y, "prebiharmonic")
+        problem = qp.kernel_problem(mesh, y, "prebiharmonic", t)
+        begin = time.perf_counter()
+        qp.solve(problem, "clarabel-faer")
+        baseline = time.perf_counter() - begin
+        row = {"mesh": mesh.name, "centre": y, "scale": SCALE, "baseline_seconds": baseline}
+        rows.append(row | {"start": "clarabel-faer (baseline)", "seconds": baseline})
+        begin = time.perf_counter()
+        K = msk.kernel(mesh, y, "prebiharmonic", t=t)
+        rows.append(row | {"start": f"auto ({K.solver})", "seconds": time.perf_counter() - begin})
+        region, signs, _ = local.start_region(mesh, problem)
+        _, last, _ = local.active_set(problem, region, signs, budget=40.0, patience=40)
+        for name, start in (("rings", region | last), ("coarse", local.predicted_region(mesh, problem))):
+            begin = time.perf_counter()
+            _, cert, info = local.working_set(mesh, problem, start, rounds=8)
+            rows.append(row | {"start": name, "start_region": int(start.sum()),
+                               "rounds": info["iterations"], "part_vertices": info.get("part_vertices"),
+                               "passed": bool(cert is not None and cert.passed),
+                               "seconds": time.perf_counter() - begin})
+    table = pd.DataFrame(rows)
+    table["baseline_over_this"] = table["baseline_seconds"] / table["seconds"]
+    print(table.drop(columns=["baseline_seconds"]).to_string(index=False, float_format="%.3g"))
+    write_table(table, out / "bench_working_set.csv")
+
+
+if __name__ == "__main__":
+    main()
