@@ -4,10 +4,10 @@ On the 53.5K subdivided human (the hard-mesh corpus's ``human-subdivided50000``,
 ``human-subdivided53514``; or ``--mesh``), P_t at t_max/256 at the Table 1 centres where ``auto``
 went to the whole mesh in the paper run (``results/paper/table1.csv``: 27351 and 14437; or
 ``--centres``): whole-mesh ``clarabel-faer`` (the baseline), ``auto`` itself, and
-:func:`msk.local.working_set` (up to 8 rounds) from two regions after the active set's failed
+:func:`msk.local.working_set` (its default rounds) from two regions after the active set's failed
 attempt from the ring start:
 
-- ``rings``: the ring start and the active set's last support (what ``auto`` gives it; 4 rounds);
+- ``rings``: the ring start and the active set's last support (what ``auto`` gives it);
 - ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`).
 
 Prints and writes ``benchmarks/out/bench_working_set.csv``: per row the centre, the start, the
@@ -58,7 +58,7 @@ def main() -> None:
         _, last, _ = local.active_set(problem, region, signs, budget=40.0, patience=40)
         for name, start in (("rings", region | last), ("coarse", local.predicted_region(mesh, problem))):
             begin = time.perf_counter()
-            _, cert, info = local.working_set(mesh, problem, start, rounds=8)
+            _, cert, info = local.working_set(mesh, problem, start)
             rows.append(row | {"start": name, "start_region": int(start.sum()),
                                "rounds": info["iterations"], "part_vertices": info.get("part_vertices"),
                                "passed": bool(cert is not None and cert.passed),

@@ -16,7 +16,8 @@ Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certifi
    part of the domain around the two-ring of a region ``R`` (:meth:`msk.domain.Domain.part`: on a
    mesh the faces touching it, on a graph the subgraph on it and its neighbours); by the partial-model
    property (C5) that is the whole-mesh kernel once ``R`` holds the support. Where the whole-mesh
-   dual condition fails, ``R`` grows (violators plus a ring) and the part is solved again.
+   dual condition fails, ``R`` grows (violators plus 1, 2, 4, ... rings) and the part is solved
+   again, while the parts solved add up to at most :data:`WORKING_SET_WORK` of the domain.
 
 :func:`solve` runs them in that order from a start region: the smallest ring of y whose area is
 :data:`START_AREA` times t where that ring is small; else the kernel of a coarse version of the
@@ -70,6 +71,12 @@ LIMIT_PATIENCE = 20
 LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
 LIMIT_FROM = 0.33
+# the working set's rounds stop once the parts solved would add up to more than this fraction of
+# the domain's vertices (an interior-point solve of the whole domain costs about as much). On the
+# 53.5K subdivided human (benchmarks/bench_working_set.py) P_t at t_max/256 needs 4 or 5 rounds of
+# 7K to 9K vertices; at t_max/16 at vertex 16473 the first part is 32K vertices, and the rounds
+# after it (4 rounds, 52 s, the certificate failed) cost twice the whole-mesh solve (26 s)
+WORKING_SET_WORK = 1.0
 
 
 @dataclass(frozen=True)
@@ -136,11 +143,19 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
     # slivers (a residual passed only in units of its amplification) the working set's
     # interior-point solve of the unsquared form is the more accurate one (tests/test_hard_meshes.py,
-    # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this)
-    if (cert is None or not cert.passed or cert.amplified) and large:
+    # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this).
+    # Such a pass has the support right, so the working set solves again on its part (P_t at
+    # t_max/16 at vertex 16473 of the subdivided human: 22K vertices, where the coarse prediction's
+    # part is 32K vertices and does not certify in four rounds), with the tight tolerances that
+    # such a mesh needs there (at the default ones the part's 1e-9 in place of zeros fail)
+    if cert is not None and cert.passed and cert.amplified:
+        method = "working-set"
+        f, cert, info = working_set(mesh, problem, last, tight=True)
+        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
+    elif (cert is None or not cert.passed) and large:
         f, cert = None, None
         attempts.append(skipped | {"seconds": 0.0})
-    elif cert is None or not cert.passed or cert.amplified:
+    elif cert is None or not cert.passed:
         method = "working-set"
         wider = predicted_region(mesh, problem) if predicted else None
         f, cert, info = working_set(mesh, problem, region | last if wider is None else wider)
@@ -319,29 +334,42 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         "converged": False, "factorisations": factor.factorisations - factorisations}
 
 
-def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 4):
+def working_set(mesh, problem: qp.Problem, region: np.ndarray, *,
+                work: float = WORKING_SET_WORK, tight: bool = False):
     """Clarabel on the part of the mesh around ``region``, grown until the certificate passes.
 
-    Each round solves :class:`msk.qp.Problem` on ``mesh.part(ring(region, 2))``, zero-pads
-    the part's kernel and certifies it on the whole mesh; if it fails, ``region`` takes the kernel's
-    support and the whole-mesh dual violators, plus one ring. A failure with no violator is retried
-    once with Clarabel's tight tolerances.
+    Round k solves :class:`msk.qp.Problem` on ``mesh.part(ring(region, 2))``, zero-pads the part's
+    kernel and certifies it on the whole mesh; if it fails, ``region`` takes the kernel's support
+    and the whole-mesh dual violators with their ``2^(k-1)``-ring (on the subdivided human the
+    violators of one ring's growth turn up a ring further out for up to six rounds). Where that
+    leaves the part as it was (no violator, or all inside it), the part is solved once more with
+    Clarabel's tight tolerances (its answer's values of 1e-9 where the kernel is zero, amplified
+    by the whole mesh's stiffness, fail the certificate on the subdivided human). No part of more
+    than :data:`LARGE` of the vertices is solved, nor one that would take the parts' vertices over
+    ``work`` times the mesh's. ``tight``: Clarabel's tight tolerances from the first round.
 
     Returns
     -------
     f : (n,) float64 or None, the last candidate
     certificate : its whole-mesh certificate (None if none was solved)
-    info : dict of method, rounds, part size, seconds
+    info : dict of method, rounds (``iterations``), the last part's vertices, the parts' vertices
+        summed (``vertices_solved``), whether the last was tight, seconds
     """
     begin = time.perf_counter()
     L, w, y, n = problem.L, problem.w, problem.y, problem.n
-    f, cert, tight, info = None, None, False, {"method": "working-set", "iterations": 0}
+    f, cert, info = None, None, {"method": "working-set", "iterations": 0}
     region = region.copy()
     region[y] = True
-    for solved in range(1, rounds + 1):
+    spent, solved, previous = 0, 0, None
+    while True:
         near = mesh.ring(np.flatnonzero(region), 2)
-        if len(near) > LARGE * n:
+        if previous is not None and np.array_equal(near, previous):
+            if tight:
+                break
+            tight = True
+        if len(near) > LARGE * n or spent + len(near) > work * n:
             break
+        spent, solved = spent + len(near), solved + 1
         part, vertex_map = mesh.part(near)
         sub = qp.Problem(L=part.laplacian, w=np.asarray(part.vertex_areas),
                          y=int(np.searchsorted(vertex_map, y)), t=problem.t,
@@ -351,15 +379,16 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *, rounds: int = 
         f[vertex_map] = sol.f
         cert = certify_problem(problem, f)
         info = {"method": "working-set", "iterations": solved, "part_vertices": len(near),
-                "warnings": list(sol.warnings)}
+                "vertices_solved": spent, "tight": tight, "warnings": list(sol.warnings)}
         if cert.passed:
             break
         g = gradient(L, w, f)
         support = np.abs(f) > SUPPORT_TOL
         grow = _additions(L, g, cert.lam, cert.mu, problem.formulation == "exact", support)
-        if not grow.any():
-            tight = True
-        region |= support | mesh.adjacency @ grow | grow
+        if grow.any():
+            region[mesh.ring(np.flatnonzero(grow), 2 ** (solved - 1))] = True
+        region |= support
+        previous = near
     return f, cert, info | {"seconds": time.perf_counter() - begin}
 
 

@@ -7,6 +7,7 @@ import msk
 from msk import local, qp
 from msk.certificate import certify, gradient
 from msk.kernel import kernel, kernels, tmax, tmin
+from msk.repro import hard_meshes
 
 CASES = [("prebiharmonic", "nonneg"), ("prebiharmonic", "exact"), ("biharmonic", "exact")]
 SCALES = [1 / 256, 1 / 64, 1 / 16, 1 / 4, 1 / 2]
@@ -95,6 +96,41 @@ def test_working_set_grows_a_region_too_small(meshes):
     assert np.abs(f - whole.values).max() <= 1e-6
     assert whole.support.sum() > 20 * region.sum()
     assert info["part_vertices"] < mesh.n_vertices / 2
+
+
+def test_working_set_stops_within_its_work(meshes):
+    """The parts solved add up to at most ``work`` times the mesh: from one ring the cow's B_t at
+    t_max/64 needs more rounds than a third of the mesh pays for, and does not certify in them."""
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
+    region = np.zeros(mesh.n_vertices, bool)
+    region[mesh.ring([y], 1)] = True
+    f, cert, full = local.working_set(mesh, problem, region)
+    assert cert.passed and full["vertices_solved"] > mesh.n_vertices / 3
+    f, cert, info = local.working_set(mesh, problem, region, work=1 / 3)
+    assert 1 <= info["iterations"] < full["iterations"]
+    assert info["vertices_solved"] <= mesh.n_vertices / 3 and not cert.passed
+
+
+def test_a_pass_in_units_of_the_amplification_is_solved_again_on_its_own_support():
+    """Next to a cap the active set's answer (Q formed: the conditioning squared) passes only in
+    units of its amplification and is 1.6e-5 off an interior-point answer; the working set on the
+    part around that support, tight, gives the kernel in one round."""
+    mesh = hard_meshes.build("sphere3-cap")
+    y = hard_meshes.stiffest_vertex(mesh)
+    problem = _problem(mesh, y, "prebiharmonic", "nonneg", 1 / 64)
+    region, signs, _ = local.start_region(mesh, problem)
+    f, support, _ = local.active_set(problem, region, signs)
+    assert certify(problem.L, problem.w, y, problem.t, f, zero_mean=False,
+                   formulation="nonneg").amplified
+    found = local.solve(mesh, problem)
+    assert [a["method"] for a in found.attempts] == ["active-set", "working-set"]
+    last = found.attempts[-1]
+    assert last["iterations"] == 1 and last["tight"]
+    assert last["part_vertices"] == len(mesh.ring(np.flatnonzero(support), 2))
+    reference = qp.solve(problem, "cvxpy:CLARABEL", tight=True).f
+    assert np.abs(found.f - reference).max() < 1e-6 < np.abs(f - reference).max()
 
 
 def test_a_stopped_active_set_hands_its_last_support_to_the_working_set(meshes):
