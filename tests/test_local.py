@@ -84,7 +84,9 @@ def test_active_set_fixed_point_is_exact(meshes):
     assert np.all(g[far] == 0.0)
 
 
-def test_working_set_grows_a_region_too_small(meshes):
+def test_working_set_grows_a_region_too_small_within_its_work(meshes):
+    """From one ring the cow's B_t at t_max/64 certifies after rounds whose parts add up to more
+    than a third of the mesh; with a third as its work the working set stops short of it."""
     mesh = meshes["cow"]
     y = _centre(mesh)
     problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
@@ -96,21 +98,10 @@ def test_working_set_grows_a_region_too_small(meshes):
     assert np.abs(f - whole.values).max() <= 1e-6
     assert whole.support.sum() > 20 * region.sum()
     assert info["part_vertices"] < mesh.n_vertices / 2
-
-
-def test_working_set_stops_within_its_work(meshes):
-    """The parts solved add up to at most ``work`` times the mesh: from one ring the cow's B_t at
-    t_max/64 needs more rounds than a third of the mesh pays for, and does not certify in them."""
-    mesh = meshes["cow"]
-    y = _centre(mesh)
-    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
-    region = np.zeros(mesh.n_vertices, bool)
-    region[mesh.ring([y], 1)] = True
-    f, cert, full = local.working_set(mesh, problem, region)
-    assert cert.passed and full["vertices_solved"] > mesh.n_vertices / 3
-    f, cert, info = local.working_set(mesh, problem, region, work=1 / 3)
-    assert 1 <= info["iterations"] < full["iterations"]
-    assert info["vertices_solved"] <= mesh.n_vertices / 3 and not cert.passed
+    assert info["vertices_solved"] > mesh.n_vertices / 3
+    _, cert, short = local.working_set(mesh, problem, region, work=1 / 3)
+    assert 1 <= short["iterations"] < info["iterations"]
+    assert short["vertices_solved"] <= mesh.n_vertices / 3 and not cert.passed
 
 
 def test_a_pass_in_units_of_the_amplification_is_solved_again_on_its_own_support():
