@@ -2,8 +2,8 @@
 
 On the 53.5K subdivided human (the hard-mesh corpus's ``human-subdivided50000``, Table 1's
 ``human-subdivided53514``; or ``--mesh``), P_t at t_max/256 at the Table 1 centres where ``auto``
-went to the whole mesh in the paper run (``results/paper/table1.csv``: 27351 and 14437; or
-``--centres``): whole-mesh ``clarabel-faer`` (the baseline), ``auto`` itself, and
+went to the whole mesh in the paper run at 8d04cab, when the working set stopped after four
+rounds (27351 and 14437; or ``--centres``): whole-mesh ``clarabel-faer`` (the baseline), ``auto`` itself, and
 :func:`msk.local.working_set` (its default rounds) from two regions after the active set's failed
 attempt from the ring start:
 
