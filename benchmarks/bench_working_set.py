@@ -1,26 +1,34 @@
 """Benchmark: the working set's start region where ``auto``'s active set fails, against whole-mesh Clarabel.
 
 On the 53.5K subdivided human (the hard-mesh corpus's ``human-subdivided50000``, Table 1's
-``human-subdivided53514``; or ``--mesh``), P_t at t_max/256 at the Table 1 centres where ``auto``
-went to the whole mesh in the paper run at 8d04cab, when the working set stopped after four
-rounds (27351 and 14437; or ``--centres``): whole-mesh ``clarabel-faer`` (the baseline), ``auto`` itself, and
-:func:`msk.local.working_set` (its default rounds) from two regions after the active set's failed
-attempt from the ring start:
+``human-subdivided53514``; or ``--mesh``), P_t at t_max/256 (or ``--scale``) at the Table 1
+centres where ``auto`` went to the whole mesh in the paper run at 8d04cab, when the working set
+stopped after four rounds (27351 and 14437; or ``--centres``): whole-mesh ``clarabel-faer`` (the
+baseline), ``auto`` itself, and :func:`msk.local.working_set` (its default rounds) from two
+regions after the active set's failed attempt from the ring start:
 
 - ``rings``: the ring start and the active set's last support (what ``auto`` gives it);
 - ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`).
+
+``auto``'s row names the local solver's stages. At ``--scale 1/16 --centres 14293,16473`` (where
+the paper run at 3b3fe31 went to the whole mesh, and where it did at 8d04cab) the active set's
+answer passes only in units of its amplification, and ``auto`` solves again, tight, on the part
+around its support and the start region (``rings``, tight); a stage ``working-set (agrees)`` would
+say that answer missed the certificate but agreed with the active set's to
+:data:`msk.local.AGREEMENT`, which then stands.
 
 Prints and writes ``benchmarks/out/bench_working_set.csv``: per row the centre, the start, the
 rounds, whether the certificate passed, the part's vertices, seconds, and the baseline's seconds
 over these. Run from the repository root (about 3 minutes)::
 
-    .venv/bin/python benchmarks/bench_working_set.py [--mesh NAME] [--centres 27351,14437]
+    .venv/bin/python benchmarks/bench_working_set.py [--mesh NAME] [--centres 27351,14437] [--scale 1/256]
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from fractions import Fraction
 from pathlib import Path
 
 import pandas as pd
@@ -30,30 +38,33 @@ from msk import local, qp
 from msk.repro import hard_meshes
 from msk.repro.workflow import write_table
 
-SCALE = 1 / 256
-
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--mesh", default="human-subdivided50000", help="a mesh name")
     parser.add_argument("--centres", default="27351,14437", help="comma-separated vertices")
+    parser.add_argument("--scale", default="1/256", help="t over t_max, e.g. 1/16")
     args = parser.parse_args()
+    scale = float(Fraction(args.scale))
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
     mesh = (hard_meshes.build(args.mesh) if args.mesh in hard_meshes.CORPUS
             else msk.load_mesh(args.mesh))
     rows = []
     for y in (int(c) for c in args.centres.split(",")):
-        t = SCALE * msk.tmax(mesh, y, "prebiharmonic")
+        t = scale * msk.tmax(mesh, y, "prebiharmonic")
         problem = qp.kernel_problem(mesh, y, "prebiharmonic", t)
         begin = time.perf_counter()
         qp.solve(problem, "clarabel-faer")
         baseline = time.perf_counter() - begin
-        row = {"mesh": mesh.name, "centre": y, "scale": SCALE, "baseline_seconds": baseline}
+        row = {"mesh": mesh.name, "centre": y, "scale": scale, "baseline_seconds": baseline}
         rows.append(row | {"start": "clarabel-faer (baseline)", "seconds": baseline})
         begin = time.perf_counter()
         K = msk.kernel(mesh, y, "prebiharmonic", t=t)
-        rows.append(row | {"start": f"auto ({K.solver})", "seconds": time.perf_counter() - begin})
+        stages = ", ".join(a["method"] + (" (agrees)" if a.get("agrees") else "")
+                           for a in K.attempts)
+        rows.append(row | {"start": f"auto ({K.solver})", "stages": stages,
+                           "seconds": time.perf_counter() - begin})
         region, signs, _ = local.start_region(mesh, problem)
         _, last, _ = local.active_set(problem, region, signs, budget=40.0, patience=40)
         for name, start in (("rings", region | last), ("coarse", local.predicted_region(mesh, problem))):

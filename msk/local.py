@@ -74,9 +74,13 @@ LIMIT_FROM = 0.33
 # the working set's rounds stop once the parts solved would add up to more than this fraction of
 # the domain's vertices (an interior-point solve of the whole domain costs about as much). On the
 # 53.5K subdivided human (benchmarks/bench_working_set.py) P_t at t_max/256 needs 4 or 5 rounds of
-# 7K to 9K vertices; at t_max/16 at vertex 16473 the first part is 32K vertices, and the rounds
-# after it (4 rounds, 52 s, the certificate failed) cost twice the whole-mesh solve (26 s)
+# 7K to 9K vertices; at t_max/16 at vertex 16473 (--scale 1/16 --centres 16473) the coarse
+# prediction's first part is 31K vertices and fails, and a second would cost more than the
+# whole-mesh solve
 WORKING_SET_WORK = 1.0
+# an active-set answer that passes only in units of its amplification stands where the working
+# set's interior-point answer on its part agrees with it to this (max abs, kernels are 1 at y)
+AGREEMENT = 1e-6
 
 
 @dataclass(frozen=True)
@@ -144,14 +148,22 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # slivers (a residual passed only in units of its amplification) the working set's
     # interior-point solve of the unsquared form is the more accurate one (tests/test_hard_meshes.py,
     # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this).
-    # Such a pass has the support right, so the working set solves again on its part (P_t at
-    # t_max/16 at vertex 16473 of the subdivided human: 22K vertices, where the coarse prediction's
-    # part is 32K vertices and does not certify in four rounds), with the tight tolerances that
-    # such a mesh needs there (at the default ones the part's 1e-9 in place of zeros fail)
+    # Such a pass has the support right, so the working set solves again, tight, on the part
+    # around it and the start region (P_t at t_max/16 at vertices 16473 and 14293 of the subdivided
+    # human, benchmarks/bench_working_set.py: one round of 25K and 22K vertices certifies, where
+    # the coarse prediction's part of 31K vertices at 16473 does not, nor at 14293 the part around
+    # the support alone, 21K vertices, whose values of 1e-9 in place of zeros fail)
     if cert is not None and cert.passed and cert.amplified:
         method = "working-set"
-        f, cert, info = working_set(mesh, problem, last, tight=True)
+        passed, passed_cert = f, cert
+        f, cert, info = working_set(mesh, problem, region | last, tight=True,
+                                    agrees_with=passed)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
+        # where the interior-point answer misses the certificate but agrees with the active
+        # set's to AGREEMENT, the two solvers confirm each other and the active set's answer
+        # stands
+        if info.get("agrees"):
+            f, cert, method = passed, passed_cert, "active-set"
     elif (cert is None or not cert.passed) and large:
         f, cert = None, None
         attempts.append(skipped | {"seconds": 0.0})
@@ -335,7 +347,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
 
 
 def working_set(mesh, problem: qp.Problem, region: np.ndarray, *,
-                work: float = WORKING_SET_WORK, tight: bool = False):
+                work: float = WORKING_SET_WORK, tight: bool = False,
+                agrees_with: np.ndarray | None = None):
     """Clarabel on the part of the mesh around ``region``, grown until the certificate passes.
 
     Round k solves :class:`msk.qp.Problem` on ``mesh.part(ring(region, 2))``, zero-pads the part's
@@ -347,13 +360,15 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *,
     by the whole mesh's stiffness, fail the certificate on the subdivided human). No part of more
     than :data:`LARGE` of the vertices is solved, nor one that would take the parts' vertices over
     ``work`` times the mesh's. ``tight``: Clarabel's tight tolerances from the first round.
+    ``agrees_with``: (n,) another solver's certified answer; the rounds stop at the first that
+    misses the certificate but is within :data:`AGREEMENT` of it (``info["agrees"]``).
 
     Returns
     -------
     f : (n,) float64 or None, the last candidate
     certificate : its whole-mesh certificate (None if none was solved)
     info : dict of method, rounds (``iterations``), the last part's vertices, the parts' vertices
-        summed (``vertices_solved``), whether the last was tight, seconds
+        summed (``vertices_solved``), whether the last was tight, ``agrees``, seconds
     """
     begin = time.perf_counter()
     L, w, y, n = problem.L, problem.w, problem.y, problem.n
@@ -379,8 +394,12 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *,
         f[vertex_map] = sol.f
         cert = certify_problem(problem, f)
         info = {"method": "working-set", "iterations": solved, "part_vertices": len(near),
-                "vertices_solved": spent, "tight": tight, "warnings": list(sol.warnings)}
+                "vertices_solved": spent, "tight": tight, "agrees": False,
+                "warnings": list(sol.warnings)}
         if cert.passed:
+            break
+        if agrees_with is not None and np.abs(f - agrees_with).max() <= AGREEMENT:
+            info["agrees"] = True
             break
         g = gradient(L, w, f)
         support = np.abs(f) > SUPPORT_TOL

@@ -107,7 +107,7 @@ def test_working_set_grows_a_region_too_small_within_its_work(meshes):
 def test_a_pass_in_units_of_the_amplification_is_solved_again_on_its_own_support():
     """Next to a cap the active set's answer (Q formed: the conditioning squared) passes only in
     units of its amplification and is 1.6e-5 off an interior-point answer; the working set on the
-    part around that support, tight, gives the kernel in one round."""
+    part around that support and the start region, tight, gives the kernel in one round."""
     mesh = hard_meshes.build("sphere3-cap")
     y = hard_meshes.stiffest_vertex(mesh)
     problem = _problem(mesh, y, "prebiharmonic", "nonneg", 1 / 64)
@@ -119,9 +119,59 @@ def test_a_pass_in_units_of_the_amplification_is_solved_again_on_its_own_support
     assert [a["method"] for a in found.attempts] == ["active-set", "working-set"]
     last = found.attempts[-1]
     assert last["iterations"] == 1 and last["tight"]
-    assert last["part_vertices"] == len(mesh.ring(np.flatnonzero(support), 2))
+    assert last["part_vertices"] == len(mesh.ring(np.flatnonzero(region | support), 2))
     reference = qp.solve(problem, "cvxpy:CLARABEL", tight=True).f
     assert np.abs(found.f - reference).max() < 1e-6 < np.abs(f - reference).max()
+
+
+@pytest.mark.parametrize("offset, agrees", [(1e-8, True), (1e-3, False)])
+def test_working_set_stops_at_an_answer_that_agrees_with_another_solvers(meshes, offset, agrees):
+    """From one ring the cow's B_t at t_max/64 misses the certificate in the first round; given a
+    second answer within local.AGREEMENT of that round's, the working set stops there, and given
+    one further off, it goes on until the certificate passes."""
+    mesh = meshes["cow"]
+    y = _centre(mesh)
+    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 64)
+    region = np.zeros(mesh.n_vertices, bool)
+    region[mesh.ring([y], 1)] = True
+    first = len(mesh.ring(np.flatnonzero(region), 2)) / mesh.n_vertices
+    f, cert, _ = local.working_set(mesh, problem, region, work=first)
+    assert not cert.passed
+    other = f + offset * (np.arange(mesh.n_vertices) % 2)
+    g, cert, info = local.working_set(mesh, problem, region, agrees_with=other)
+    assert info["agrees"] == agrees and cert.passed != agrees
+    assert (info["iterations"] == 1) == agrees
+    if agrees:
+        np.testing.assert_array_equal(g, f)
+
+
+@pytest.mark.parametrize("agrees", [True, False])
+def test_an_amplified_pass_stands_where_the_working_set_agrees_with_it(monkeypatch, agrees):
+    """An active-set answer passed in units of its amplification is kept, with its certificate,
+    where the working set's answer on its part fails but agrees with it; otherwise the kernel is
+    left to the whole mesh (the working set's failure simulated: on the meshes of the tests its
+    tight round certifies)."""
+    mesh = hard_meshes.build("sphere3-cap")
+    y = hard_meshes.stiffest_vertex(mesh)
+    problem = _problem(mesh, y, "prebiharmonic", "nonneg", 1 / 64)
+    region, signs, _ = local.start_region(mesh, problem)
+    f, _, _ = local.active_set(problem, region, signs)
+    wrong = f.copy()
+    wrong[y] = 2.0                                         # a candidate whose certificate fails
+    failed = certify(problem.L, problem.w, y, problem.t, wrong, zero_mean=False,
+                     formulation="nonneg")
+    assert not failed.passed
+    given = {}
+    def failing(*args, agrees_with, **kwargs):
+        given["agrees_with"] = agrees_with
+        return wrong, failed, {"method": "working-set", "agrees": agrees, "seconds": 0.0}
+    monkeypatch.setattr(local, "working_set", failing)
+    found = local.solve(mesh, problem)
+    np.testing.assert_array_equal(given["agrees_with"], f)
+    assert (found.f is not None) == agrees
+    if agrees:
+        np.testing.assert_array_equal(found.f, f)
+        assert found.method == "active-set" and found.certificate.passed
 
 
 def test_a_stopped_active_set_hands_its_last_support_to_the_working_set(meshes):
