@@ -10,12 +10,12 @@ regions after the active set's failed attempt from the ring start:
 - ``rings``: the ring start and the active set's last support (what ``auto`` gives it);
 - ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`).
 
-``auto``'s row names the local solver's stages. At ``--scale 1/16 --centres 14293,16473`` (where
-the paper run at 3b3fe31 went to the whole mesh, and where it did at 8d04cab) the active set's
-answer passes only in units of its amplification, and ``auto`` solves again, tight, on the part
-around its support and the start region (``rings``, tight); a stage ``working-set (agrees)`` would
-say that answer missed the certificate but agreed with the active set's to
-:data:`msk.local.AGREEMENT`, which then stands.
+``auto``'s row names the local solver's stages (iterations or rounds, seconds). At
+``--scale 1/16 --centres 14293,16473`` (the paper runs at 3b3fe31 and at 8d04cab sent these to
+the whole mesh) the active set's answer passes only in units of its amplification, and ``auto``
+solves again, tight, on the part around its support and the start region; a stage
+``working-set (agrees)`` would say that answer missed the certificate but agreed with the active
+set's to :data:`msk.local.AGREEMENT`, which then stands.
 
 Prints and writes ``benchmarks/out/bench_working_set.csv``: per row the centre, the start, the
 rounds, whether the certificate passed, the part's vertices, seconds, and the baseline's seconds
@@ -61,7 +61,8 @@ def main() -> None:
         rows.append(row | {"start": "clarabel-faer (baseline)", "seconds": baseline})
         begin = time.perf_counter()
         K = msk.kernel(mesh, y, "prebiharmonic", t=t)
-        stages = ", ".join(a["method"] + (" (agrees)" if a.get("agrees") else "")
+        stages = ", ".join(f"{a['method']}{' (agrees)' if a.get('agrees') else ''}"
+                           f" {a.get('iterations', 0)} it {a.get('seconds', 0.0):.3g} s"
                            for a in K.attempts)
         rows.append(row | {"start": f"auto ({K.solver})", "stages": stages,
                            "seconds": time.perf_counter() - begin})
