@@ -8,7 +8,10 @@ baseline), ``auto`` itself, and :func:`msk.local.working_set` (its default round
 regions after the active set's failed attempt from the ring start:
 
 - ``rings``: the ring start and the active set's last support (what ``auto`` gives it);
-- ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`).
+- ``coarse``: the support of the coarse problem's kernel (:func:`msk.local.predicted_region`);
+- ``rings, tight`` and ``support, tight``: with Clarabel's tight tolerances, from the first and
+  from the last support alone (what ``auto`` solves again where the active set's answer passes
+  only in units of its amplification, now and before 4fbc37a).
 
 ``auto``'s row names the local solver's stages (iterations or rounds, seconds). At
 ``--scale 1/16 --centres 14293,16473`` (the paper runs at 3b3fe31 and at 8d04cab sent these to
@@ -68,9 +71,12 @@ def main() -> None:
                            "seconds": time.perf_counter() - begin})
         region, signs, _ = local.start_region(mesh, problem)
         _, last, _ = local.active_set(problem, region, signs, budget=40.0, patience=40)
-        for name, start in (("rings", region | last), ("coarse", local.predicted_region(mesh, problem))):
+        starts = (("rings", region | last, False), ("rings, tight", region | last, True),
+                  ("support, tight", last, True),
+                  ("coarse", local.predicted_region(mesh, problem), False))
+        for name, start, tight in starts:
             begin = time.perf_counter()
-            _, cert, info = local.working_set(mesh, problem, start)
+            _, cert, info = local.working_set(mesh, problem, start, tight=tight)
             rows.append(row | {"start": name, "start_region": int(start.sum()),
                                "rounds": info["iterations"], "part_vertices": info.get("part_vertices"),
                                "passed": bool(cert is not None and cert.passed),

@@ -104,7 +104,7 @@ def test_working_set_grows_a_region_too_small_within_its_work(meshes):
     assert short["vertices_solved"] <= mesh.n_vertices / 3 and not cert.passed
 
 
-def test_a_pass_in_units_of_the_amplification_is_solved_again_on_its_own_support():
+def test_a_pass_in_units_of_the_amplification_is_solved_again_around_its_support():
     """Next to a cap the active set's answer (Q formed: the conditioning squared) passes only in
     units of its amplification and is 1.6e-5 off an interior-point answer; the working set on the
     part around that support and the start region, tight, gives the kernel in one round."""
