@@ -79,7 +79,7 @@ def coarse_kernel(mesh, problem: qp.Problem, wider: float = 1.0) -> np.ndarray |
     coarse = dataclasses.replace(coarse, t=wider * coarse.t)
     if coarse.t <= (2 if coarse.zero_mean else 1) * coarse.w[coarse.y]:
         return None                     # at or below the coarse t_min: no coarse kernel
-    sol = qp.solve(coarse, qp.clarabel_for(coarse.n))
+    sol = qp.solve(coarse, qp.clarabel_for(coarse.L))
     if sol.status not in ("Solved", "AlmostSolved") or not np.all(np.isfinite(sol.f)):
         return None
     return sol.f[label]

@@ -198,7 +198,7 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None,
     """``solver="auto"``: the closed form for t >= t_max, else the local solver of
     :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre, and solving with
     ``factor``, a :class:`msk.factor.SupportFactor` of the mesh, if given), else Clarabel on the
-    whole mesh (with the faster factoriser for its size, :func:`msk.qp.clarabel_for`)."""
+    whole mesh (with the faster factoriser for its mesh, :func:`msk.qp.clarabel_for`)."""
 
     scale = t / t_max
     if scale >= 1.0:
@@ -207,7 +207,7 @@ def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None,
     found = local.solve(mesh, problem, None if start is None else start.values,
                         None if start is None else start.t, factor)
     if found.f is None:
-        return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.n),
+        return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.L),
                                 tried=found.attempts)
     return Kernel(values=found.f, kind=kind, y=y, t=t, scale=scale, t_max=t_max, solver="local",
                   formulation=formulation, seconds=found.seconds, certificate=found.certificate,

@@ -389,7 +389,7 @@ def working_set(mesh, problem: qp.Problem, region: np.ndarray, *,
         sub = qp.Problem(L=part.laplacian, w=np.asarray(part.vertex_areas),
                          y=int(np.searchsorted(vertex_map, y)), t=problem.t,
                          zero_mean=problem.zero_mean, formulation=problem.formulation)
-        sol = qp.solve(sub, qp.clarabel_for(sub.n), tight=tight)
+        sol = qp.solve(sub, qp.clarabel_for(sub.L), tight=tight)
         f = np.zeros(n)
         f[vertex_map] = sol.f
         cert = certify_problem(problem, f)

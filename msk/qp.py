@@ -23,8 +23,13 @@ from msk.errors import KernelError
 
 SOLVERS = ("clarabel", "clarabel-faer", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS",
            "cvxpy:MOSEK")
-# vertices from which Clarabel's faer beats its QDLDL factoriser (benchmarks/bench_factorisers.py)
+# Clarabel's faer (supernodal) factoriser against its QDLDL (benchmarks/bench_factorisers.py): faer
+# costs about the same per vertex on every mesh, QDLDL in proportion to the fill of the factor, so
+# faer pays from FAER_FROM vertices on, and there only where the LDL' of the mesh graph costs at
+# least FAER_FILL flops per vertex (the 28K bunny 6.9K, faer 1.9x faster; the subdivided human 2.0K,
+# QDLDL 1.6x faster)
 FAER_FROM = 16_000
+FAER_FILL = 3_500
 
 
 @dataclass(frozen=True)
@@ -145,9 +150,34 @@ def _failed(p: Problem, exc: Exception, seconds: float) -> Solution:
                     seconds=seconds, settings={})
 
 
-def clarabel_for(n: int) -> str:
-    """The faster Clarabel of :data:`SOLVERS` for a problem on ``n`` vertices (see FAER_FROM)."""
-    return "clarabel-faer" if n >= FAER_FROM else "clarabel"
+def clarabel_for(L: sp.spmatrix) -> str:
+    """The faster Clarabel of :data:`SOLVERS` for a problem with Laplacian ``L`` (n, n): faer from
+    :data:`FAER_FROM` vertices on where :func:`elimination_flops` reaches :data:`FAER_FILL`, else
+    QDLDL."""
+    if L.shape[0] < FAER_FROM:
+        return "clarabel"
+    return "clarabel-faer" if elimination_flops(L) >= FAER_FILL else "clarabel"
+
+
+def elimination_flops(L: sp.spmatrix) -> float:
+    """Flops per vertex of the LDL' of a matrix with the pattern of ``L`` (n, n), in SuperLU's
+    minimum-degree order: the sum over the factor's columns of their squared lengths, over n.
+
+    The matrix is the graph Laplacian of ``L``'s pattern plus the identity (positive definite, so
+    the factorisation takes the diagonal pivots). About 0.5 s on 50K vertices."""
+    from scipy.sparse.csgraph import laplacian
+    from scipy.sparse.linalg import splu
+
+    n = L.shape[0]
+    graph = sp.csr_matrix(L, copy=True)
+    graph.setdiag(0)
+    graph.eliminate_zeros()
+    graph.data[:] = 1.0
+    M = sp.csc_matrix(laplacian(graph) + sp.identity(n))
+    factor = splu(M, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                  options={"SymmetricMode": True})
+    lengths = np.diff(factor.L.tocsc().indptr).astype(float)
+    return float((lengths ** 2).sum() / n)
 
 
 def _clarabel(p: Problem, tight: bool, factoriser: str) -> Solution:
