@@ -26,8 +26,8 @@ SOLVERS = ("clarabel", "clarabel-faer", "osqp", "cvxpy:CLARABEL", "cvxpy:OSQP", 
 # Clarabel's faer (supernodal) factoriser against its QDLDL (benchmarks/bench_factorisers.py): faer
 # costs about the same per vertex on every mesh, QDLDL in proportion to the fill of the factor, so
 # faer pays from FAER_FROM vertices on, and there only where the LDL' of the mesh graph costs at
-# least FAER_FILL flops per vertex (the 28K bunny 6.9K, faer 1.9x faster; the subdivided human 2.0K,
-# QDLDL 1.6x faster)
+# least FAER_FILL flops per vertex (whole solves of B_t at t_max/16: the 28K bunny 6.9K, faer 2.1x
+# faster; the subdivided human 2.0K, QDLDL 1.55x faster)
 FAER_FROM = 16_000
 FAER_FILL = 3_500
 

@@ -119,3 +119,13 @@ def test_speedup_of_auto_over_whole_mesh_clarabel():
     row = [c.strip() for c in text.splitlines()[-1].split("|")[3:-1]]
     # B: 2 / 0.5; P: over the 4 s cap, at least 4 / 0.5; t_max/64 and /256 not timed
     assert row == ["4", "4", "-", "-", ">=8", ">=8", "-", "-"]
+
+
+def test_a_kernel_method_skips_its_later_scales_only_after_two_in_a_row_over_the_cap():
+    # heat: its time grows along the order, one over the cap is enough
+    assert not table1.skips_rest([], monotone=True) and not table1.skips_rest([False], monotone=True)
+    assert table1.skips_rest([False, True], monotone=True)
+    # kernels: B_t at t_max/4 may be cheaper than at t_max/16 (the whole mesh), so one over is not
+    assert not table1.skips_rest([False, True], monotone=False)
+    assert not table1.skips_rest([True, False, True], monotone=False)
+    assert table1.skips_rest([False, True, True], monotone=False)

@@ -14,9 +14,10 @@ time the Laplacian either); t_max of B_t is computed once per centre and timed o
 
 Every call runs in a forked child of this process (:func:`msk.repro.timing.timed_call`), timed
 inside it, and is killed at the cap (``cap_seconds``): it is then recorded with status ``over cap``
-like the paper's ">600"; the calls that cost at least as much (the same method at the other
-centres, the heat kernel by expm at larger t, by the spectral sum at smaller t, the same whole-mesh
-solver at the other scales) are not run (status ``skipped``). The whole-mesh solvers run at
+like the paper's ">600"; the calls that would cost about as much or more are not run (status
+``skipped``): the same method at the other centres of that scale, the heat kernel by expm at larger
+t and by the spectral sum at smaller t, and a kernel method's other scales once two in a row were
+over the cap (:func:`skips_rest`). The whole-mesh solvers run at
 ``whole_mesh_scales`` and ``slow_centres`` centres, the heat kernel at ``slow_centres`` centres,
 ``auto`` at all ``centres``. Fast calls (under ``repeat_below_seconds``) are repeated ``repeats``
 times.
@@ -119,15 +120,17 @@ def time_mesh(shape: str, target: int, cfg: dict, laplacian: str = "cotan") -> p
     for method in ("expm", "spectral"):
         heat_kernel(small, small.n_vertices // 2, 0.01, method=method)
 
-    def run(family, method, label, order, make):
+    def run(family, method, label, order, make, monotone=False):
         """Time ``make(y, scale)`` for each scale in ``order`` at the centres of ``method``; after a
-        call over the cap, the rest of ``order`` and the other centres are skipped."""
+        call over the cap the other centres of its scale are skipped, and the later scales as
+        :func:`skips_rest` says (``monotone``: the time grows along ``order``)."""
         ys = centres if method == "auto" else slow_centres
-        over = False
+        over_at = []
         for scale in order:
+            over, skip = False, skips_rest(over_at, monotone)
             for y in ys:
                 base = common | {"family": family, "method": method, "scale": scale, "centre": y}
-                if over:
+                if over or skip:
                     rows.append(base | {"repeat": 0, "seconds": np.nan, "status": "skipped"})
                     continue
                 for r in range(repeats):
@@ -148,19 +151,30 @@ def time_mesh(shape: str, target: int, cfg: dict, laplacian: str = "cotan") -> p
                 if over:
                     log.info("%s %s %s scale %g: over the cap of %g s", mesh.name, label, method, scale,
                              cap)
+            over_at.append(over)
 
     scales = sorted(cfg["scales"])
     for kind, family in (("biharmonic", "B"), ("prebiharmonic", "P")):
         for solver in SOLVERS:
-            # whole-mesh solvers cost about the same at every scale: one over the cap stops them all
             run(family, solver, kind, scales if solver == "auto" else sorted(cfg["whole_mesh_scales"]),
                 lambda y, s, kind=kind, solver=solver: kernel_call(
                     mesh, y, kind, s, solver, t_max[y] if kind == "biharmonic" else None))
     heat_ts = sorted(cfg["heat_t"])
-    run("heat", "expm", "heat", heat_ts, lambda y, t: heat_call(mesh, y, t, "expm"))  # slower as t grows
-    run("heat", "spectral", "heat", heat_ts[::-1],
-        lambda y, t: heat_call(mesh, y, t, "spectral"))                                # as t shrinks
+    run("heat", "expm", "heat", heat_ts, lambda y, t: heat_call(mesh, y, t, "expm"),  # slower as t grows
+        monotone=True)
+    run("heat", "spectral", "heat", heat_ts[::-1],                                    # as t shrinks
+        lambda y, t: heat_call(mesh, y, t, "spectral"), monotone=True)
     return pd.DataFrame(rows)
+
+
+def skips_rest(over_at: list[bool], monotone: bool) -> bool:
+    """Whether a method's next scale is skipped, given which of its scales tried so far (in order)
+    went over the cap: after one if its time grows along the order (``monotone``: heat by expm as
+    t grows, by the spectrum as t shrinks), else after two in a row. A kernel's time need not grow
+    with its scale: Clarabel's iterations on the whole mesh vary with it, and ``auto`` goes from
+    local solves to the whole mesh, then to the closed form at t_max."""
+    last = 1 if monotone else 2
+    return len(over_at) >= last and all(over_at[-last:])
 
 
 def time_main(snakemake) -> None:
@@ -459,8 +473,8 @@ def header(table: pd.DataFrame, cap: float) -> str:
             "the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and Clarabel. `paper`: "
             "Rustamov's Table 1, MATLAB + MOSEK on a 3.06 GHz laptop, single thread, 2011; its two "
             "largest rows are other models (TOSCA cat0, michael0). Compare shapes and ratios, not "
-            f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s of wall time (or not run after a "
-            "cheaper call of the same method was). B_t's t_max (one sparse factorisation) is timed apart: "
+            f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s of wall time (or not run after "
+            "calls of the same method that were). B_t's t_max (one sparse factorisation) is timed apart: "
             + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ". The matrix "
             "exponential's cost grows with t max_i (W^-1 L)_ii on the unit-area mesh: "
             + ", ".join(f"{m} {s:.3g}" for m, s in stiffness.items()) + ".")
