@@ -1,11 +1,11 @@
 """Benchmark of a candidate for B_t on large supports (issue 15): orthant-wise Newton (not a test).
 
 Not used by ``solver="auto"`` yet; this measures whether it could be. At t_max/4 on the bunny B_t's
-support is nearly the whole mesh (a few zeros) and what is hard is its sign pattern: the primal-dual
-active set (:func:`msk.local.active_set`) diverges there even from Clarabel's answer with 37 signs
-perturbed. The candidate keeps one factorisation (:class:`msk.factor.SupportFactor`, bordered as the
-support drifts) and globalises by descent on the penalised objective ``f'Qf + lam w'|f|`` at a fixed
-multiplier ``lam``:
+support is nearly the whole mesh (a few zeros; the ``zeros`` column) and what is hard is its sign
+pattern, which the primal-dual active set (:func:`msk.local.active_set`) does not settle from the
+coarse start (benchmarks/bench_large_support.py). The candidate keeps one factorisation
+(:class:`msk.factor.SupportFactor`, bordered as the support drifts) and globalises by descent on the
+penalised objective ``f'Qf + lam w'|f|`` at a fixed multiplier ``lam``:
 
 1. an orthant ``s`` (the signs of ``f``; a zero vertex takes the sign its dual condition asks, or stays
    zero), the equality-constrained minimiser ``f^`` on it (f_y = 1, w'f = 0, lam fixed);
