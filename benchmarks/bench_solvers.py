@@ -14,12 +14,15 @@ tolerance. Writes
   absolute t on the bunny against the bunny subdivided once (112K vertices), and peak memory;
 - with ``--results PATH`` (the workflow's rule bench_solvers), all of them in one tidy CSV there.
 - with ``--family``, only the family and the kernels it is compared with (about four minutes):
-  ``benchmarks/out/bench_solvers_family.csv``.
+  ``benchmarks/out/bench_solvers_family.csv``;
+- with ``--cells biharmonic:1/16,...``, only those (kind, scale) cells at the five centres, by
+  ``auto`` and both Clarabels: ``benchmarks/out/bench_solvers_cells.csv`` (per kernel) and
+  ``bench_solvers_cells_summary.csv`` (medians and speed-ups, as the summary's).
 
 t_max is computed once per centre and passed to both solvers (its time is reported apart); the
 mesh's Laplacian, areas and adjacency are built before timing. Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_solvers.py [--quick | --family]
+    .venv/bin/python benchmarks/bench_solvers.py [--quick | --family | --cells KIND:SCALE,...]
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from __future__ import annotations
 import argparse
 import time
 import tracemalloc
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +60,8 @@ def main() -> None:
     parser.add_argument("--family", action="store_true",
                         help="only the 20-scale family at the first centre and the kernels it is "
                         "compared with, into bench_solvers_family.csv")
+    parser.add_argument("--cells", help="only these kind:scale cells, comma separated (e.g. "
+                        "biharmonic:1/16), into bench_solvers_cells[_summary].csv")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -75,6 +81,16 @@ def main() -> None:
         rows = pd.DataFrame(_family(bunny, centres[0], _baselines(bunny, centres[0]), 20))
         rows.to_csv(out / "bench_solvers_family.csv", index=False)
         print(rows.to_markdown(index=False, floatfmt=".4g"))
+        return
+
+    if args.cells:
+        cells = [(kind, float(Fraction(scale))) for kind, scale in
+                 (cell.split(":") for cell in args.cells.split(","))]
+        table = pd.DataFrame(_table(bunny, centres, quick=False, cells=cells))
+        table.to_csv(out / "bench_solvers_cells.csv", index=False)
+        summary = _summary(table)
+        summary.to_csv(out / "bench_solvers_cells_summary.csv", index=False)
+        print(summary.to_markdown(index=False, floatfmt=".3g"))
         return
 
     rows = _table(bunny, centres, quick=args.quick)
@@ -118,15 +134,18 @@ def _prepared(mesh):
     return mesh
 
 
-def _table(mesh, centres, *, quick: bool) -> list[dict]:
+def _table(mesh, centres, *, quick: bool, cells=None) -> list[dict]:
+    """Per kernel rows at every kind and scale, or only the (kind, scale) ``cells``."""
     rows = []
     for kind in KINDS:
+        if cells is not None and kind not in {k for k, _ in cells}:
+            continue
         for y in centres:
             start = time.perf_counter()
             t_max = tmax(mesh, y, kind)
             rows.append({"kind": kind, "scale": np.nan, "centre": y, "solver": "tmax",
                          "method": "tmax", "seconds": time.perf_counter() - start})
-            for scale in SCALES:
+            for scale in SCALES if cells is None else [s for k, s in cells if k == kind]:
                 auto = _timed(mesh, y, kind, scale, t_max, "auto")
                 reference = faer = None
                 if not (quick and scale > 1 / 64):

@@ -1,6 +1,6 @@
 """A kernel solver whose cost follows the kernel's support, not the mesh (``solver="auto"``).
 
-Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certificate`):
+Three exact methods, all checked by the whole-mesh certificate (:mod:`msk.certificate`):
 
 1. **Primal-dual active set** (:func:`active_set`). For a support ``A`` with signs ``s`` the KKT
    conditions are linear: with ``Q = L W^-1 L`` and ``B = A minus {y}``::
@@ -19,11 +19,20 @@ Two exact methods, both checked by the whole-mesh certificate (:mod:`msk.certifi
    dual condition fails, ``R`` grows (violators plus 1, 2, 4, ... rings) and the part is solved
    again, while the parts solved add up to at most :data:`WORKING_SET_WORK` of the domain.
 
-:func:`solve` runs them in that order from a start region: the smallest ring of y whose area is
-:data:`START_AREA` times t where that ring is small; else the kernel of a coarse version of the
-problem (:mod:`msk.coarse`, about a tenth of the vertices): its support and signs start the active
-set, its support at a wider budget, grown, is the working set's region; or, along the scales of one
-centre, the previous kernel's support grown in proportion to t. Nothing here holds a dense matrix.
+3. **ADMM's zero band** (:func:`_by_splitting`), for B_t whose support is a large part of the mesh
+   with a band of zeros between its positive and negative parts (the active set from the coarse
+   kernel does not settle it): ADMM on one factorisation of the whole mesh
+   (:func:`msk.splitting.admm`) gives the band to a few hundred vertices at its edges, and the
+   active set finishes from there; where it goes round among a few vertices, :func:`_settle`
+   solves the kernel over them exactly and it starts again.
+
+:func:`solve` runs the first two in that order, after the third where it applies, from a start
+region: the smallest ring of y whose area is :data:`START_AREA` times t where that ring is small;
+else the kernel of a coarse version of the problem (:mod:`msk.coarse`, about a tenth of the
+vertices): its support and signs start the active set, its support at a wider budget, grown, is the
+working set's region; or, along the scales of one centre, the previous kernel's support grown in
+proportion to t. The only dense matrices are _settle's: the support's rows by at most
+:data:`SETTLE_MAX` + 3 columns.
 """
 
 from __future__ import annotations
@@ -32,11 +41,13 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
-from msk import qp
+from msk import qp, splitting
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 from msk.coarse import coarse_kernel, predicted_support
 from msk.factor import SupportFactor
+from msk.quality import stiffness
 from msk.spectral import global_biharmonic_kernel
 
 # cold start region's area over t, a little above a support's (tuned with benchmarks/bench_solvers.py)
@@ -71,6 +82,32 @@ LIMIT_PATIENCE = 20
 LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
 LIMIT_FROM = 0.33
+# B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more and leaves at least BAND_FROM
+# of it zero is solved by the active set from ADMM's iterate (msk.splitting), with a budget of
+# SPLIT_BUDGET factorisations of its first support (benchmarks/bench_splitting.py: on the 28K bunny
+# at t_max/16 the coarse zeros are 39 % to 54 % of the vertices, and all five centres certify on 2
+# or 3 factorisations; at t_max/4 B_t's zeros are 5 to 424, benchmarks/bench_orthant_newton.py,
+# no band to form)
+SPLIT_FROM = 1 / 3
+BAND_FROM = 0.05
+SPLIT_BUDGET = 12.0
+SPLIT_PATIENCE = 40
+# and only on meshes whose stiffness (msk.quality.stiffness) is at most SPLIT_STIFFNESS per vertex
+# (bench_splitting.py --stiffness: 3.8 to 11 on the bunny at 3K to 53K vertices, the icosphere and
+# the patch; 409 on the cow, 3.2K on the human, 5.0K on the subdivided human); on the subdivided
+# human ADMM's iterate is far from the band and the active set does not settle from it (--mesh
+# human-subdivided50000 --centres 34084,14293 --force)
+SPLIT_STIFFNESS = 100.0
+# where the active set from there cycles among at most SETTLE_MAX vertices (those that changed in
+# its last SETTLE_WINDOW iterations), _settle solves the kernel over them exactly and the active
+# set starts again from that, up to SETTLE_ROUNDS times, each with at least SETTLE_BUDGET
+SETTLE_WINDOW = 6
+SETTLE_MAX = 128
+SETTLE_ROUNDS = 3
+SETTLE_BUDGET = 2.0
+# ADMM's zeros overshoot the band at its edges (bench_splitting.py's zero_off_band): the active set
+# starts from its support and SPLIT_RINGS rings more, a ring vertex with its neighbours' sign
+SPLIT_RINGS = 1
 # the working set's rounds stop once the parts solved would add up to more than this fraction of
 # the domain's vertices (an interior-point solve of the whole domain costs about as much). On the
 # 53.5K subdivided human (benchmarks/bench_working_set.py) P_t at t_max/256 needs 4 or 5 rounds of
@@ -108,7 +145,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
     ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
     :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
-    the active set too, unless B_t is near its limit (:func:`_from_limit`).
+    the active set too, unless B_t is near its limit (:func:`_from_limit`). B_t whose coarse
+    kernel has a zero band is tried first from ADMM's iterate (:func:`_by_splitting`).
 
     Parameters
     ----------
@@ -129,9 +167,21 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     large = region.sum() > LARGE * problem.n
     skipped = {"method": "local", "start_region": int(region.sum()),
                "skipped": f"start region over {LARGE:g} of the vertices"}
-    if large and exact:
-        return _from_limit(mesh, problem, factor, begin, skipped)
+    # B_t with a zero band in the coarse kernel, on a third of the mesh or more: ADMM's band
+    band = (exact and problem.zero_mean and predicted and region.sum() >= SPLIT_FROM * problem.n
+            and region.sum() <= (1.0 - BAND_FROM) * problem.n
+            and stiffness(problem.L, problem.w) <= SPLIT_STIFFNESS * problem.n)
     attempts = []
+    for stage, tried in ((_from_limit, large and exact), (_by_splitting, band)):
+        if tried:
+            found = stage(mesh, problem, factor, begin, attempts)
+            if found.f is not None:
+                return found
+            attempts = found.attempts
+    if large and exact:
+        seconds = time.perf_counter() - begin
+        return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
+                             attempts=attempts + [skipped | {"seconds": seconds}])
     # for |f| from the coarse kernel the active set stops early once its changes stop falling: it
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
     # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
@@ -178,11 +228,11 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
                          attempts=attempts)
 
 
-def _from_limit(mesh, problem: qp.Problem, factor, begin, skipped) -> LocalSolution:
+def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
     """B_t on a support of most of the mesh: the active set with sign flips
     (:data:`LIMIT_FLIPS`) from the support and signs of the limit ``G(., y)/G(y, y)`` (not tried
-    if t is below :data:`LIMIT_FROM` t_max, or for P_t); f None if it fails."""
-    attempts = []
+    if t is below :data:`LIMIT_FROM` t_max, or for P_t); f None if it fails, with ``attempts``
+    and its own."""
     limit = global_biharmonic_kernel(mesh, problem.y).limit if problem.zero_mean else None
     if limit is not None and problem.t >= LIMIT_FROM * float(problem.w @ np.abs(limit)):
         region = np.abs(limit) > SUPPORT_TOL
@@ -192,13 +242,132 @@ def _from_limit(mesh, problem: qp.Problem, factor, begin, skipped) -> LocalSolut
                                 budget=LIMIT_BUDGET, flips=LIMIT_FLIPS, damping=LIMIT_DAMPING,
                                 factor=factor)
         cert = certify_problem(problem, f) if f is not None else None
-        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": "limit"})
+        attempts = attempts + [info | {"worst_residual": cert.worst if cert else np.inf,
+                                       "start": "limit"}]
         if cert is not None and cert.passed and not cert.amplified:
             return LocalSolution(f=f, certificate=cert, method="active-set",
                                  seconds=time.perf_counter() - begin, attempts=attempts)
+    return LocalSolution(f=None, certificate=None, method="none",
+                         seconds=time.perf_counter() - begin, attempts=attempts)
+
+
+def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
+    """B_t by the active set (at most :data:`SPLIT_BUDGET` factorisations) from the support of
+    ADMM's iterate (:func:`msk.splitting.admm`) grown by :data:`SPLIT_RINGS` rings, and its signs;
+    f None if it does not certify."""
+    started = time.perf_counter()
+    factor = SupportFactor(problem.L, problem.w) if factor is None else factor
+    g = splitting.admm(problem)
+    g[problem.y] = 1.0
+    signs = np.sign(g)
+    for _ in range(SPLIT_RINGS):           # a ring vertex takes its support neighbours' sign
+        signs = np.where(signs != 0, signs, np.sign(mesh.adjacency @ signs))
+    region = signs != 0
+    admm_seconds = time.perf_counter() - started
+    # the active set, and where it cycles among a few vertices the exact kernel over them
+    # (_settle) to start it again, within SPLIT_BUDGET factorisations in all (each start from a
+    # settled pattern at least SETTLE_BUDGET)
+    start, work, first = (region, signs), factor.work, region.sum()
+    info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0, "settled": 0,
+            "seconds": 0.0}
+    for round_ in range(1 + SETTLE_ROUNDS):
+        history = []
+        left = SPLIT_BUDGET - (factor.work - work) / first
+        f, _, step = active_set(problem, *start, budget=max(left, SETTLE_BUDGET if round_ else 0.0),
+                                patience=SPLIT_PATIENCE, factor=factor, history=history)
+        info |= {"support": step["support"]} | {
+            key: info[key] + step[key] for key in ("iterations", "factorisations", "seconds")}
+        if f is not None:
+            break
+        start = _settle(problem, history, factor)
+        if start is None:
+            break
+        info["settled"] += int((history[-1][0] != start[0]).sum())
+    if f is None:
+        info["converged"] = False
+    cert = certify_problem(problem, f) if f is not None else None
+    attempts = attempts + [info | {"worst_residual": cert.worst if cert else np.inf,
+                                   "start": "admm", "admm_seconds": admm_seconds}]
     seconds = time.perf_counter() - begin
+    if cert is not None and cert.passed and not cert.amplified:
+        return LocalSolution(f=f, certificate=cert, method="admm+active-set", seconds=seconds,
+                             attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
-                         attempts=attempts + [skipped | {"seconds": seconds}])
+                         attempts=attempts)
+
+
+def _settle(problem: qp.Problem, history: list, factor: SupportFactor):
+    """Where the active set (exact form) cycles among a few vertices: the exact kernel over them.
+
+    The vertices ``C`` whose membership or sign changed in the last :data:`SETTLE_WINDOW`
+    iterations of ``history`` (at least three, at most :data:`SETTLE_MAX` vertices) become the
+    unknowns of a small problem; the others keep the last iteration's support ``S`` and signs. On
+    ``S`` the KKT rows give ``f_S = f0 + X z + V c`` for ``z = f_C``, with
+    ``X = -Q_SS^-1 Q_SC``, ``V = Q_SS^-1 [(w s)_S, w_S]`` and ``c`` the two multipliers over -2:
+    every optimum over ``S`` and ``C`` is of that form. So the kernel's ``z`` minimises ``F'QF``
+    (dense in ``|C| + 2`` unknowns) under the budget ``(w s)_S' f_S + w_C'|z| <= t - w_y`` and the
+    integral, solved by Clarabel; its zeros and signs on ``C`` complete the pattern. Costs
+    ``|C| + 3`` solves with ``factor`` and two dense ``|S|`` by ``|C| + 3`` matrices.
+
+    Returns
+    -------
+    (active, signs) : (n,) bool, (n,) float, the pattern, or None (no cycle among few vertices,
+        or the small problem unsolved)
+    """
+    import clarabel
+
+    active, s = history[-1]
+    unsettled = np.zeros(problem.n, bool)
+    for before, signs in history[-SETTLE_WINDOW:-1]:
+        unsettled |= (before != active) | (signs != s)
+    unsettled[problem.y] = False
+    if len(history) < 3 or not 0 < unsettled.sum() <= SETTLE_MAX:
+        return None
+    w, y, n = problem.w, problem.y, problem.n
+    S = np.flatnonzero(active & ~unsettled & (np.arange(n) != y))
+    C = np.flatnonzero(unsettled)
+    R = np.union1d(np.union1d(S, C), [y])           # F is zero off R
+    m, at = len(C), {"S": np.searchsorted(R, S), "C": np.searchsorted(R, C)}
+    rhs = np.column_stack([factor.block(S, C).toarray(), factor.block(S, np.array([y])).toarray(),
+                           w[S] * s[S], w[S]])
+    solved = factor.solve(S, rhs)
+    # F_R = F0 + P x over x = [z, c]: F0 is 1 at y and -Q_SS^-1 Q_Sy on S
+    F0 = np.zeros(len(R))
+    F0[np.searchsorted(R, y)], F0[at["S"]] = 1.0, -solved[:, m]
+    P = np.zeros((len(R), m + 2))
+    P[at["S"], :m], P[at["C"], np.arange(m)], P[at["S"], m:] = -solved[:, :m], 1.0, solved[:, m + 1:]
+    Q_RR = factor.block(R, R)
+    QP = Q_RR @ P
+    H = (P.T @ QP + QP.T @ P) / 2
+    q = QP.T @ F0
+    ws = np.zeros(len(R))
+    ws[at["S"]] = w[S] * s[S]
+    wR = w[R]
+    # x = [z (m), c (2), h (m)]: min x'Hx + 2 q'x; w'F = 0; budget; |z| <= h
+    zeros_m = np.zeros((m, 2))
+    A = np.vstack([
+        np.concatenate([wR @ P, np.zeros(m)]),
+        np.concatenate([ws @ P, w[C]]),
+        np.hstack([np.eye(m), zeros_m, -np.eye(m)]),
+        np.hstack([-np.eye(m), zeros_m, -np.eye(m)])])
+    b = np.concatenate([[-(wR @ F0), problem.t - w[y] - ws @ F0], np.zeros(2 * m)])
+    big = np.zeros((2 * m + 2, 2 * m + 2))
+    big[: m + 2, : m + 2] = 2.0 * H
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-12
+    out = clarabel.DefaultSolver(sp.triu(sp.csc_matrix(big), format="csc"),
+                                 np.concatenate([2.0 * q, np.zeros(m)]), sp.csc_matrix(A), b,
+                                 [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(2 * m + 1)],
+                                 settings).solve()
+    if str(out.status).split(".")[-1] not in ("Solved", "AlmostSolved"):
+        return None
+    z = np.asarray(out.x[:m])
+    pattern, signs = active & ~unsettled, np.where(active & ~unsettled, s, 0.0)
+    pattern[C] = np.abs(z) > SUPPORT_TOL
+    signs[C] = np.where(pattern[C], np.sign(z), 0.0)
+    pattern[y], signs[y] = True, 1.0
+    return pattern, signs
 
 
 def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
@@ -266,7 +435,8 @@ def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:
 
 def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience: int = 40,
                max_iter: int = 100, budget: float = 40.0, flips: int = 0,
-               damping: float = 1.0, factor: SupportFactor | None = None):
+               damping: float = 1.0, factor: SupportFactor | None = None,
+               history: list | None = None):
     """Primal-dual active set iterations from the support ``region``.
 
     Parameters
@@ -289,6 +459,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         iteration, the strongest (at least :data:`MIN_CHANGES`); the others wait, their vertices
         as they were
     factor : the :class:`msk.factor.SupportFactor` to solve with (a new one if None)
+    history : a list to which each iteration appends its support and signs, ((n,) bool, (n,)
+        float), if given
 
     Returns
     -------
@@ -313,6 +485,8 @@ def active_set(problem: qp.Problem, region: np.ndarray, signs=None, *, patience:
         except (np.linalg.LinAlgError, ValueError, RuntimeError):
             f = None
             break
+        if history is not None:
+            history.append((active.copy(), s.copy()))
         g = gradient(L, w, f)
         keep = active & (s * f > 0)
         keep[y] = True

@@ -1,0 +1,103 @@
+"""ADMM's iterate for B_t (msk.splitting) and the active set that finishes from it (msk.local)."""
+
+import numpy as np
+import pytest
+
+import msk
+from msk import local, qp, splitting
+from msk.certificate import SUPPORT_TOL
+from msk.kernel import kernel, tmax
+from msk.quality import stiffness
+from msk.repro.timing import resized
+
+
+def _threshold_by_bisection(z, w, t):
+    """kappa with sum w max(|z| - kappa w, 0) = t, by bisection (0 inside the ball)."""
+    if w @ np.abs(z) <= t:
+        return 0.0
+    low, high = 0.0, float(np.max(np.abs(z) / w))
+    for _ in range(200):
+        middle = (low + high) / 2
+        low, high = (middle, high) if w @ np.maximum(np.abs(z) - middle * w, 0) > t else (low, middle)
+    return low
+
+
+def test_projection_onto_the_weighted_l1_ball_is_the_soft_threshold_bisection_finds():
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        n = int(rng.integers(1, 60))
+        z = rng.normal(size=n) * rng.choice([1e-3, 1.0, 1e3])
+        w = rng.uniform(0.1, 3.0, n)
+        t = rng.uniform(0.01, 1.5) * (w @ np.abs(z))
+        start = float(rng.choice([0.0, rng.uniform(0.0, 10.0)]))    # any warm start
+        g, kappa = splitting._project(z, w, t, start)
+        expected = _threshold_by_bisection(z, w, t)
+        assert kappa == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert w @ np.abs(g) == pytest.approx(min(t, w @ np.abs(z)), rel=1e-9)
+        np.testing.assert_allclose(g, np.sign(z) * np.maximum(np.abs(z) - expected * w, 0.0),
+                                   atol=1e-9 * np.abs(z).max())
+
+
+def test_admm_forms_the_kernels_zero_band():
+    """On the icosphere at t_max/8 B_t is zero on a third of the vertices: ADMM's iterate is zero on
+    all of them and on few more, within 5e-3 of the kernel, and spends the budget exactly."""
+    mesh = msk.sphere(4)
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", tmax(mesh, 0, "biharmonic") / 8)
+    exact = kernel(mesh, 0, "biharmonic", t=problem.t, solver="clarabel").values
+    g = splitting.admm(problem)
+    band = np.abs(exact) <= SUPPORT_TOL
+    assert band.sum() > mesh.n_vertices / 4
+    assert np.all(g[band] == 0.0)
+    assert (g == 0).sum() <= 1.1 * band.sum()
+    assert np.abs(g - exact).max() < 5e-3
+    assert problem.w @ np.abs(g) == pytest.approx(problem.t, rel=1e-12)
+
+
+def test_admm_is_for_the_biharmonic_kernel():
+    mesh = msk.sphere(2)
+    problem = qp.kernel_problem(mesh, 0, "prebiharmonic", mesh.area / 8)
+    with pytest.raises(ValueError, match="B_t"):
+        splitting.admm(problem)
+
+
+@pytest.mark.parametrize("name,scale", [("sphere4", 1 / 8), ("sphere4", 1 / 4), ("patch41", 1 / 4)])
+def test_auto_finishes_a_banded_kernel_from_admm(name, scale):
+    mesh = msk.sphere(4) if name == "sphere4" else msk.patch(41)
+    t_max = tmax(mesh, 0, "biharmonic")
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", scale * t_max)
+    found = local.solve(mesh, problem)
+    whole = kernel(mesh, 0, "biharmonic", scale=scale, t_max=t_max, solver="clarabel")
+    assert found.method == "admm+active-set" and found.certificate.passed
+    assert [a.get("start") for a in found.attempts] == ["admm"]
+    assert np.abs(found.f - whole.values).max() <= 1e-6
+
+
+def test_a_cycling_active_set_is_settled_over_the_vertices_it_changes(monkeypatch):
+    """On the bunny brought to 3K vertices, B_t at t_max/4 at the vertex nearest the centroid:
+    from ADMM's iterate the active set goes round among a few vertices; solved exactly over those
+    (local._settle), the kernel is Clarabel's to 1e-6. Without that step the local solver fails."""
+    mesh = resized(msk.load_mesh("bunny"), 3000)
+    y = int(np.argmin(np.linalg.norm(mesh.V - mesh.V.mean(axis=0), axis=1)))
+    t_max = tmax(mesh, y, "biharmonic")
+    problem = qp.kernel_problem(mesh, y, "biharmonic", t_max / 4)
+    found = local.solve(mesh, problem)
+    whole = kernel(mesh, y, "biharmonic", scale=1 / 4, t_max=t_max, solver="clarabel")
+    assert found.method == "admm+active-set"
+    assert 0 < found.attempts[0]["settled"] <= local.SETTLE_MAX
+    assert np.abs(found.f - whole.values).max() <= 1e-6
+    monkeypatch.setattr(local, "SETTLE_MAX", 0)
+    assert local.solve(mesh, problem).f is None
+
+
+def test_admm_is_not_tried_on_a_stiff_mesh():
+    """The cow's stiffness is 409 per vertex (the icosphere's 5.9): at t_max/16 its B_t has a
+    band, yet the local solver does not start from ADMM there."""
+    cow, sphere = msk.load_mesh("cow"), msk.sphere(4)
+    assert stiffness(cow.laplacian, cow.vertex_areas) > local.SPLIT_STIFFNESS * cow.n_vertices
+    assert stiffness(sphere.laplacian, sphere.vertex_areas) < local.SPLIT_STIFFNESS * sphere.n_vertices
+    y = int(np.argmin(np.linalg.norm(cow.V - cow.V.mean(axis=0), axis=1)))
+    problem = qp.kernel_problem(cow, y, "biharmonic", tmax(cow, y, "biharmonic") / 16)
+    region, _, predicted = local.start_region(cow, problem)
+    assert predicted and local.SPLIT_FROM * cow.n_vertices <= region.sum()
+    assert region.sum() <= (1 - local.BAND_FROM) * cow.n_vertices
+    assert "admm" not in [a.get("start") for a in local.solve(cow, problem).attempts]
