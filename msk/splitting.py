@@ -12,7 +12,7 @@ With the areas in units of their mean (:meth:`msk.qp.Problem.normalised`), ``Q =
     u <- u + f - g
 
 (over-relaxed by :data:`RELAXATION`). ``rho kappa`` tends to the budget's multiplier ``lam``, and
-``rho`` = :data:`RHO_PER_LAM` ``lam`` converges fastest; ``rho`` starts at :data:`RHO_START`, and
+``rho`` is :data:`RHO_PER_LAM` ``lam``; ``rho`` starts at :data:`RHO_START`, and
 after :data:`PROBE` iterations the matrix is factorised once more with the rho that ``rho kappa``
 asks, if it is more than twice off. After :data:`ITERATIONS` iterations more, ``g``'s zeros are
 the band to a few hundred vertices at its edges (B_t at t_max/16 at the 28K bunny's five centres of
@@ -30,8 +30,9 @@ import scipy.sparse as sp
 from msk import qp
 
 RELAXATION = 1.6
-# rho over the budget's multiplier (benchmarks/bench_splitting.py --sweep: the band's vertices
-# wrong after ITERATIONS, at the bunny's first centre at t_max/16)
+# rho over the budget's multiplier. benchmarks/bench_splitting.py --sweep (the bunny's first centre,
+# t_max/16): g is wrong at 938 + 380 vertices (of the support + of the band) at 2, 460 + 175 at 20,
+# 313 + 80 at 60, 197 + 39 at 200 (the benchmark's five centres certify at 20)
 RHO_PER_LAM = 20.0
 RHO_START = 3e-4       # rho of the first PROBE iterations (areas in units of their mean)
 PROBE = 25
