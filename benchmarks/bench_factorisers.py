@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-import msk
 from msk import qp
 from msk.io import atomic_path
 from msk.kernel import tmax
@@ -32,7 +31,7 @@ SCALE = 1 / 16
 
 
 def _mesh(name: str, size: int | None):
-    mesh = hard_meshes.build(name) if name in hard_meshes.CORPUS else msk.load_mesh(name)
+    mesh = hard_meshes.load(name)
     return mesh if size is None else resized(mesh, size)
 
 

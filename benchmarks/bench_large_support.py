@@ -31,7 +31,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-import msk
 from msk import coarse, local, qp
 from msk.certificate import SUPPORT_TOL
 from msk.kernel import kernel, tmax
@@ -50,10 +49,7 @@ def main() -> None:
     args = parser.parse_args()
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
-    if args.mesh in hard_meshes.CORPUS:
-        mesh = hard_meshes.build(args.mesh)
-    else:
-        mesh = msk.load_mesh(args.mesh)
+    mesh = hard_meshes.load(args.mesh)
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency  # noqa: B018
     y = int(np.random.default_rng(0).integers(0, mesh.n_vertices, 5)[0])
     rows = []

@@ -45,10 +45,6 @@ from msk.repro.workflow import write_table
 SWEEP = [2.0, 6.0, 20.0, 60.0, 200.0]
 
 
-def _mesh(name: str):
-    return hard_meshes.build(name) if name in hard_meshes.CORPUS else msk.load_mesh(name)
-
-
 def _band(g, reference) -> dict:
     band = np.abs(reference) <= SUPPORT_TOL
     return {"zeros_reference": int(band.sum()), "zeros_admm": int((g == 0).sum()),
@@ -66,10 +62,9 @@ def _row(mesh, y, scale, force: bool) -> dict:
     start = time.perf_counter()
     g = splitting.admm(problem)
     row |= {"admm_seconds": time.perf_counter() - start} | _band(g, baseline.f)
-    region, _, predicted = local.start_region(mesh, problem)
+    region, _, _ = local.start_region(mesh, problem)
     row["coarse_zeros"] = int(problem.n - region.sum())
-    gated = stiffness(problem.L, problem.w) <= local.SPLIT_STIFFNESS * problem.n
-    if gated or force:
+    if local.well_shaped(problem) or force:
         found = local._by_splitting(mesh, problem, None, time.perf_counter(), [])
         stage = found.attempts[-1]
         row |= {"local_certified": found.f is not None, "local_seconds": found.seconds,
@@ -131,7 +126,7 @@ def main() -> None:
         write_table(table, out / "bench_splitting_stiffness.csv")
         print(table.to_markdown(index=False, floatfmt=".3g"))
         return
-    mesh = _mesh(args.mesh)
+    mesh = hard_meshes.load(args.mesh)
     scale = float(Fraction(args.scale))
     centres = ([int(c) for c in args.centres.split(",")] if args.centres else
                [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])

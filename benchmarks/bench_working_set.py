@@ -51,8 +51,7 @@ def main() -> None:
     scale = float(Fraction(args.scale))
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
-    mesh = (hard_meshes.build(args.mesh) if args.mesh in hard_meshes.CORPUS
-            else msk.load_mesh(args.mesh))
+    mesh = hard_meshes.load(args.mesh)
     rows = []
     for y in (int(c) for c in args.centres.split(",")):
         t = scale * msk.tmax(mesh, y, "prebiharmonic")

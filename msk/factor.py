@@ -40,6 +40,16 @@ CHOLMOD_FROM = 12000
 BLOCK = 128                  # right-hand sides per block solve (memory: |F| x BLOCK doubles)
 
 
+def cholmod(M: sp.spmatrix):
+    """The sparse Cholesky of the positive definite ``M`` (m, m) by CHOLMOD (cholespy): its
+    ``solve(b, x)``, which writes ``M^-1 b`` into ``x`` for (m,) or C-contiguous (m, k) ``b``."""
+    from cholespy import CholeskySolverD, MatrixType
+
+    C = sp.coo_matrix(M)
+    return CholeskySolverD(C.shape[0], C.row.astype(np.int32), C.col.astype(np.int32),
+                           C.data.astype(float), MatrixType.COO).solve
+
+
 class SupportFactor:
     """``Q_BB^-1`` for supports ``B`` of one problem, refactorised only when they drift far.
 
@@ -106,12 +116,7 @@ class SupportFactor:
     def _factorise(self, B: np.ndarray) -> None:
         QBB = self.block(B, B)
         if len(B) >= CHOLMOD_FROM:
-            from cholespy import CholeskySolverD, MatrixType
-
-            C = QBB.tocoo()
-            chol = CholeskySolverD(len(B), C.row.astype(np.int32), C.col.astype(np.int32),
-                                   C.data.astype(float), MatrixType.COO)
-            self._solve = chol.solve
+            self._solve = cholmod(QBB)
             self._columns = CHOLMOD_COLUMNS * np.sqrt(len(B))
         else:
             import qdldl

@@ -170,7 +170,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # B_t with a zero band in the coarse kernel, on a third of the mesh or more: ADMM's band
     band = (exact and problem.zero_mean and predicted and region.sum() >= SPLIT_FROM * problem.n
             and region.sum() <= (1.0 - BAND_FROM) * problem.n
-            and stiffness(problem.L, problem.w) <= SPLIT_STIFFNESS * problem.n)
+            and well_shaped(problem))
     attempts = []
     for stage, tried in ((_from_limit, large and exact), (_by_splitting, band)):
         if tried:
@@ -249,6 +249,12 @@ def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolu
                                  seconds=time.perf_counter() - begin, attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none",
                          seconds=time.perf_counter() - begin, attempts=attempts)
+
+
+def well_shaped(problem: qp.Problem) -> bool:
+    """Whether ADMM's band is tried on ``problem``'s mesh: its stiffness
+    (:func:`msk.quality.stiffness`) at most :data:`SPLIT_STIFFNESS` per vertex."""
+    return stiffness(problem.L, problem.w) <= SPLIT_STIFFNESS * problem.n
 
 
 def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:

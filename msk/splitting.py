@@ -28,6 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from msk import qp
+from msk.factor import cholmod
 
 RELAXATION = 1.6
 # rho over the budget's multiplier. benchmarks/bench_splitting.py --sweep (the bunny's first centre,
@@ -69,16 +70,11 @@ def admm(problem: qp.Problem) -> np.ndarray:
 def _f_step(Q, A, b, rho):
     """The f-step's solver: ``r -> argmin f'Qf + rho/2 |f|^2 - f'r  s.t.  A f = b`` (one
     Cholesky of ``2Q + rho I``, CHOLMOD; the two constraints by their Schur complement)."""
-    from cholespy import CholeskySolverD, MatrixType
-
-    n = Q.shape[0]
-    M = (2.0 * Q + rho * sp.identity(n)).tocoo()
-    chol = CholeskySolverD(n, M.row.astype(np.int32), M.col.astype(np.int32),
-                           M.data.astype(float), MatrixType.COO)
+    cholesky = cholmod(2.0 * Q + rho * sp.identity(Q.shape[0]))
 
     def inverse(r):
         x = np.zeros_like(r)
-        chol.solve(np.ascontiguousarray(r), x)
+        cholesky(np.ascontiguousarray(r), x)
         return x
 
     Z = inverse(np.ascontiguousarray(A.T))

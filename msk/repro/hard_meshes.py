@@ -172,6 +172,12 @@ def build(name: str) -> Mesh:
     return CORPUS[name][1]()
 
 
+def load(name: str) -> Mesh:
+    """The mesh of the corpus called ``name``, else :func:`msk.load_mesh`'s (the benchmarks'
+    ``--mesh``)."""
+    return build(name) if name in CORPUS else msk.load_mesh(name)
+
+
 # ---- every method on one mesh ----------------------------------------------------------------
 
 def solver_available(name: str) -> str | None:
