@@ -6,7 +6,8 @@ t_max/16 (or ``--scale``):
 - whole-mesh ``clarabel-faer``: the baseline's seconds and the reference kernel;
 - ADMM's iterate (:func:`msk.splitting.admm`): its seconds, its zeros, at how many vertices of the
   reference's support it is zero (``zero_off_band``) and at how many of its band (zeros) it is not
-  (``nonzero_in_band``), its largest difference to the reference;
+  (``nonzero_in_band``), at how many it is nonzero with the wrong sign (``wrong_sign``), its largest
+  difference to the reference;
 - the local stage (:func:`msk.local._by_splitting`, ADMM then the active set and
   :func:`msk.local._settle`): whether it certified, iterations, factorisations, vertices settled,
   seconds, its largest difference to the reference;
@@ -52,6 +53,7 @@ def _band(g, reference) -> dict:
     return {"zeros_reference": int(band.sum()), "zeros_admm": int((g == 0).sum()),
             "zero_off_band": int(((g == 0) & ~band).sum()),
             "nonzero_in_band": int((band & (g != 0)).sum()),
+            "wrong_sign": int(((g != 0) & ~band & (np.sign(g) != np.sign(reference))).sum()),
             "admm_max_diff": float(np.abs(g - reference).max())}
 
 

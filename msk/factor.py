@@ -113,6 +113,14 @@ class SupportFactor:
             raise RuntimeError("non-finite solution")
         return x.reshape(b.shape)
 
+    def columns(self, F: np.ndarray, C: np.ndarray) -> np.ndarray:
+        """``Q_FF^-1 Q_FC``, (|F|, |C|), for sorted vertices ``C`` outside the sorted support
+        ``F``: ``F`` is factorised (unless it is the support factorised) and ``C``'s columns are
+        kept, so that solves on ``F`` plus some of ``C`` need no new ones."""
+        if self._F is None or not np.array_equal(F, self._F) or len(self._drift):
+            self._factorise(F)
+        return self._add_columns(C)
+
     def _factorise(self, B: np.ndarray) -> None:
         QBB = self.block(B, B)
         if len(B) >= CHOLMOD_FROM:
@@ -151,8 +159,9 @@ class SupportFactor:
             self._add_columns(new)
         return True
 
-    def _add_columns(self, new: np.ndarray) -> None:
-        """Columns of G and rows of S for the vertices ``new``."""
+    def _add_columns(self, new: np.ndarray) -> np.ndarray:
+        """Columns of G and rows of S for the vertices ``new``; returns ``Q_FF^-1`` of the new
+        columns (|F|, |new|), those of the vertices outside F first."""
         F = self._F
         outside = self._position[new] < 0
         columns = self.block(F, new[outside])
@@ -177,6 +186,7 @@ class SupportFactor:
         S[m:, :] = S_new
         S[:m, m:] = S_new[:, :m].T
         self._S, self._G, self._drift = S, G_all, added
+        return Z
 
     def _block_solve(self, rhs: np.ndarray) -> np.ndarray:
         """``Q_FF^-1 rhs`` for (|F|, k) ``rhs``, BLOCK columns at a time."""

@@ -19,12 +19,14 @@ Three exact methods, all checked by the whole-mesh certificate (:mod:`msk.certif
    dual condition fails, ``R`` grows (violators plus 1, 2, 4, ... rings) and the part is solved
    again, while the parts solved add up to at most :data:`WORKING_SET_WORK` of the domain.
 
-3. **ADMM's zero band** (:func:`_by_splitting`), for B_t whose support is a large part of the mesh
-   with a band of zeros between its positive and negative parts (the active set from the coarse
-   kernel does not settle it): ADMM on one factorisation of the whole mesh
-   (:func:`msk.splitting.admm`) gives the band to a few hundred vertices at its edges, and the
-   active set finishes from there; where it goes round among a few vertices, :func:`_settle`
-   solves the kernel over them exactly and it starts again.
+3. **ADMM's zeros** (:func:`_by_splitting`), for B_t whose support is a large part of the mesh
+   (the active set from the coarse kernel does not settle its sign pattern): ADMM on one
+   factorisation of the whole mesh (:func:`msk.splitting.admm`). Where its zeros are a band
+   between the positive and negative parts, it has the band to a few hundred vertices at its
+   edges, and the active set finishes from there; where it goes round among a few vertices,
+   :func:`_settle` solves the kernel over them exactly and it starts again. Where its zeros are
+   few (B_t near its limit, no band), :func:`_settle` solves the kernel over all of them exactly,
+   ADMM's signs kept elsewhere, and the active set checks the pattern.
 
 :func:`solve` runs the first two in that order, after the third where it applies, from a start
 region: the smallest ring of y whose area is :data:`START_AREA` times t where that ring is small;
@@ -32,7 +34,7 @@ else the kernel of a coarse version of the problem (:mod:`msk.coarse`, about a t
 vertices): its support and signs start the active set, its support at a wider budget, grown, is the
 working set's region; or, along the scales of one centre, the previous kernel's support grown in
 proportion to t. The only dense matrices are _settle's: the support's rows by at most
-:data:`SETTLE_MAX` + 3 columns.
+:data:`ZEROS_SETTLED` + 3 columns, and one square of that size.
 """
 
 from __future__ import annotations
@@ -82,14 +84,17 @@ LIMIT_PATIENCE = 20
 LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
 LIMIT_FROM = 0.33
-# B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more and leaves at least BAND_FROM
-# of it zero is solved by the active set from ADMM's iterate (msk.splitting), with a budget of
-# SPLIT_BUDGET factorisations of its first support (benchmarks/bench_splitting.py: on the 28K bunny
-# at t_max/16 the coarse zeros are 39 % to 54 % of the vertices, and all five centres certify on 2
-# or 3 factorisations; at t_max/4 B_t's zeros are 5 to 424, benchmarks/bench_orthant_newton.py,
-# no band to form)
+# B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more is solved by the active set
+# from ADMM's iterate (msk.splitting), with a budget of SPLIT_BUDGET factorisations of its first
+# support, where ADMM leaves at least BAND_FROM of the mesh zero (benchmarks/bench_splitting.py: on
+# the 28K bunny at t_max/16 ADMM's zeros are a band of 9.9K to 15.2K vertices, and all five centres
+# certify on 2 or 3 factorisations); where it leaves at most ZEROS_SETTLED, the kernel is first
+# solved exactly over its zeros (_settle): at t_max/4 there are 26 to 800, they hold every vertex
+# of a wrong sign, and all five centres certify on one or two factorisations (from ADMM's support
+# alone the active set fails at three of them after 12)
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
+ZEROS_SETTLED = 1024
 SPLIT_BUDGET = 12.0
 SPLIT_PATIENCE = 40
 # and only on meshes whose stiffness (msk.quality.stiffness) is at most SPLIT_STIFFNESS per vertex
@@ -167,9 +172,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     large = region.sum() > LARGE * problem.n
     skipped = {"method": "local", "start_region": int(region.sum()),
                "skipped": f"start region over {LARGE:g} of the vertices"}
-    # B_t with a zero band in the coarse kernel, on a third of the mesh or more: ADMM's band
+    # B_t whose coarse kernel covers a third of the mesh or more: from ADMM's zeros
     band = (exact and problem.zero_mean and predicted and region.sum() >= SPLIT_FROM * problem.n
-            and region.sum() <= (1.0 - BAND_FROM) * problem.n
             and well_shaped(problem))
     attempts = []
     for stage, tried in ((_from_limit, large and exact), (_by_splitting, band)):
@@ -258,39 +262,58 @@ def well_shaped(problem: qp.Problem) -> bool:
 
 
 def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
-    """B_t by the active set (at most :data:`SPLIT_BUDGET` factorisations) from the support of
-    ADMM's iterate (:func:`msk.splitting.admm`) grown by :data:`SPLIT_RINGS` rings, and its signs;
-    f None if it does not certify."""
+    """B_t by the active set (at most :data:`SPLIT_BUDGET` factorisations) from ADMM's iterate
+    (:func:`msk.splitting.admm`): from its pattern settled over its zeros (:func:`_settle`) where
+    they are at most :data:`ZEROS_SETTLED`, else from its support grown by :data:`SPLIT_RINGS`
+    rings and its signs, if its zeros are at least :data:`BAND_FROM` of the mesh (a band); f None
+    if it does not certify."""
     started = time.perf_counter()
     factor = SupportFactor(problem.L, problem.w) if factor is None else factor
+    factorised = factor.factorisations
     g = splitting.admm(problem)
     g[problem.y] = 1.0
     signs = np.sign(g)
     for _ in range(SPLIT_RINGS):           # a ring vertex takes its support neighbours' sign
         signs = np.where(signs != 0, signs, np.sign(mesh.adjacency @ signs))
     region = signs != 0
+    # where ADMM's zeros are few (B_t near its limit: 26 to 800 of the bunny's 28K at t_max/4,
+    # and they hold every vertex where ADMM's sign is wrong, bench_splitting.py), the kernel is
+    # solved exactly over them, the rest of ADMM's signs kept, and the active set starts from that
+    zeros = g == 0
+    settled = (_settle(problem, ~zeros, np.sign(g), zeros, factor)
+               if 0 < zeros.sum() <= ZEROS_SETTLED else None)
     admm_seconds = time.perf_counter() - started
+    if settled is None and zeros.sum() < BAND_FROM * problem.n:
+        return LocalSolution(f=None, certificate=None, method="none",
+                             seconds=time.perf_counter() - begin,
+                             attempts=attempts + [{"method": "admm+active-set", "start": "admm",
+                                                   "zeros": int(zeros.sum()), "skipped": "no band",
+                                                   "seconds": time.perf_counter() - started,
+                                                   "admm_seconds": admm_seconds}])
     # the active set, and where it cycles among a few vertices the exact kernel over them
     # (_settle) to start it again, within SPLIT_BUDGET factorisations in all (each start from a
     # settled pattern at least SETTLE_BUDGET)
-    start, work, first = (region, signs), factor.work, region.sum()
-    info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0, "settled": 0,
-            "seconds": 0.0}
+    start = (region, signs) if settled is None else settled
+    work, first = factor.work, region.sum()
+    info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0,
+            "settled": int(zeros.sum()) if settled is not None else 0, "seconds": 0.0}
     for round_ in range(1 + SETTLE_ROUNDS):
         history = []
         left = SPLIT_BUDGET - (factor.work - work) / first
         f, _, step = active_set(problem, *start, budget=max(left, SETTLE_BUDGET if round_ else 0.0),
                                 patience=SPLIT_PATIENCE, factor=factor, history=history)
         info |= {"support": step["support"]} | {
-            key: info[key] + step[key] for key in ("iterations", "factorisations", "seconds")}
+            key: info[key] + step[key] for key in ("iterations", "seconds")}
         if f is not None:
             break
-        start = _settle(problem, history, factor)
+        cycling = _cycling(history, problem.y)
+        start = None if cycling is None else _settle(problem, *history[-1], cycling, factor)
         if start is None:
             break
-        info["settled"] += int((history[-1][0] != start[0]).sum())
+        info["settled"] += int(cycling.sum())
     if f is None:
         info["converged"] = False
+    info["factorisations"] = factor.factorisations - factorised     # _settle's too
     cert = certify_problem(problem, f) if f is not None else None
     attempts = attempts + [info | {"worst_residual": cert.worst if cert else np.inf,
                                    "start": "admm", "admm_seconds": admm_seconds}]
@@ -302,74 +325,76 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
                          attempts=attempts)
 
 
-def _settle(problem: qp.Problem, history: list, factor: SupportFactor):
-    """Where the active set (exact form) cycles among a few vertices: the exact kernel over them.
+def _cycling(history: list, y: int) -> np.ndarray | None:
+    """(n,) bool: where the active set of ``history`` cycles, the vertices whose membership or
+    sign changed in its last :data:`SETTLE_WINDOW` iterations (not ``y``); None if they are not
+    between 1 and :data:`SETTLE_MAX` (or fewer than three iterations)."""
+    active, s = history[-1]
+    unsettled = np.zeros(len(active), bool)
+    for before, signs in history[-SETTLE_WINDOW:-1]:
+        unsettled |= (before != active) | (signs != s)
+    unsettled[y] = False
+    return unsettled if len(history) >= 3 and 0 < unsettled.sum() <= SETTLE_MAX else None
 
-    The vertices ``C`` whose membership or sign changed in the last :data:`SETTLE_WINDOW`
-    iterations of ``history`` (at least three, at most :data:`SETTLE_MAX` vertices) become the
-    unknowns of a small problem; the others keep the last iteration's support ``S`` and signs. On
-    ``S`` the KKT rows give ``f_S = f0 + X z + V c`` for ``z = f_C``, with
-    ``X = -Q_SS^-1 Q_SC``, ``V = Q_SS^-1 [(w s)_S, w_S]`` and ``c`` the two multipliers over -2:
-    every optimum over ``S`` and ``C`` is of that form. So the kernel's ``z`` minimises ``F'QF``
-    (dense in ``|C| + 2`` unknowns) under the budget ``(w s)_S' f_S + w_C'|z| <= t - w_y`` and the
-    integral, solved by Clarabel; its zeros and signs on ``C`` complete the pattern. Costs
-    ``|C| + 3`` solves with ``factor`` and two dense ``|S|`` by ``|C| + 3`` matrices.
+
+def _settle(problem: qp.Problem, active: np.ndarray, s: np.ndarray, free: np.ndarray,
+            factor: SupportFactor):
+    """The exact kernel over the vertices ``free``, the rest of the pattern kept (exact form).
+
+    The vertices ``C`` of ``free`` become the unknowns ``z = f_C`` of a small problem; the others
+    keep the support ``S`` (``active`` but not ``free``) and signs ``s``. On ``S`` the KKT rows
+    give ``f_S = -X z - x_y + V c`` with ``[X, x_y] = Q_SS^-1 Q_S,Cy``, ``V = Q_SS^-1 [(w s)_S,
+    w_S]`` and ``c`` the two multipliers over -2: every optimum over ``S`` and ``C`` is of that
+    form, and its energy is ``[z; 1]' H [z; 1] + c' K c`` with ``H`` the Schur complement
+    ``Q_Cy,Cy - Q_Cy,S [X, x_y]`` and ``K = [(w s)_S, w_S]' V``. So the kernel's ``z`` minimises
+    that under the budget ``(w s)_S' f_S + w_C'|z| <= t - w_y`` and the integral (Clarabel, dense
+    in ``|C| + 2`` unknowns); its zeros and signs on ``C`` complete the pattern. Costs ``|C| + 3``
+    solves with ``factor``, two dense ``|S|`` by ``|C| + 3`` matrices and one ``|C|``-square.
+
+    ``X`` is kept in ``factor`` as the columns of ``C`` (:meth:`msk.factor.SupportFactor.columns`),
+    so that the active set's solves on the pattern found need no new ones.
 
     Returns
     -------
-    (active, signs) : (n,) bool, (n,) float, the pattern, or None (no cycle among few vertices,
-        or the small problem unsolved)
+    (active, signs) : (n,) bool, (n,) float, the pattern, or None (the small problem unsolved)
     """
     import clarabel
 
-    active, s = history[-1]
-    unsettled = np.zeros(problem.n, bool)
-    for before, signs in history[-SETTLE_WINDOW:-1]:
-        unsettled |= (before != active) | (signs != s)
-    unsettled[problem.y] = False
-    if len(history) < 3 or not 0 < unsettled.sum() <= SETTLE_MAX:
-        return None
     w, y, n = problem.w, problem.y, problem.n
-    S = np.flatnonzero(active & ~unsettled & (np.arange(n) != y))
-    C = np.flatnonzero(unsettled)
-    R = np.union1d(np.union1d(S, C), [y])           # F is zero off R
-    m, at = len(C), {"S": np.searchsorted(R, S), "C": np.searchsorted(R, C)}
-    rhs = np.column_stack([factor.block(S, C).toarray(), factor.block(S, np.array([y])).toarray(),
-                           w[S] * s[S], w[S]])
-    solved = factor.solve(S, rhs)
-    # F_R = F0 + P x over x = [z, c]: F0 is 1 at y and -Q_SS^-1 Q_Sy on S
-    F0 = np.zeros(len(R))
-    F0[np.searchsorted(R, y)], F0[at["S"]] = 1.0, -solved[:, m]
-    P = np.zeros((len(R), m + 2))
-    P[at["S"], :m], P[at["C"], np.arange(m)], P[at["S"], m:] = -solved[:, :m], 1.0, solved[:, m + 1:]
-    Q_RR = factor.block(R, R)
-    QP = Q_RR @ P
-    H = (P.T @ QP + QP.T @ P) / 2
-    q = QP.T @ F0
-    ws = np.zeros(len(R))
-    ws[at["S"]] = w[S] * s[S]
-    wR = w[R]
-    # x = [z (m), c (2), h (m)]: min x'Hx + 2 q'x; w'F = 0; budget; |z| <= h
-    zeros_m = np.zeros((m, 2))
+    free = free & (np.arange(n) != y)
+    S = np.flatnonzero(active & ~free & (np.arange(n) != y))
+    C = np.flatnonzero(free)
+    m, Cy = len(C), np.append(C, y)
+    ws = w[S] * s[S]
+    M = np.column_stack([ws, w[S]])
+    X = factor.columns(S, C)
+    solved = factor.solve(S, np.column_stack([factor.block(S, np.array([y])).toarray(), M]))
+    x_y, V = solved[:, 0], solved[:, 1:]
+    H = factor.block(Cy, Cy).toarray() - factor.block(Cy, S) @ np.column_stack([X, x_y])
+    H, K = (H + H.T) / 2, (M.T @ V + V.T @ M) / 2
+    # x = [z (m), c (2), h (m)]: min z'H_zz z + 2 H_zy'z + c'Kc; w'F = 0; budget; |z| <= h
+    eye, zeros_m = np.eye(m), np.zeros((m, 2))
     A = np.vstack([
-        np.concatenate([wR @ P, np.zeros(m)]),
-        np.concatenate([ws @ P, w[C]]),
-        np.hstack([np.eye(m), zeros_m, -np.eye(m)]),
-        np.hstack([-np.eye(m), zeros_m, -np.eye(m)])])
-    b = np.concatenate([[-(wR @ F0), problem.t - w[y] - ws @ F0], np.zeros(2 * m)])
-    big = np.zeros((2 * m + 2, 2 * m + 2))
-    big[: m + 2, : m + 2] = 2.0 * H
+        np.concatenate([w[C] - X.T @ w[S], V.T @ w[S], np.zeros(m)]),
+        np.concatenate([-(X.T @ ws), V.T @ ws, w[C]]),
+        np.hstack([eye, zeros_m, -eye]),
+        np.hstack([-eye, zeros_m, -eye])])
+    b = np.concatenate([[w[S] @ x_y - w[y], problem.t - w[y] + ws @ x_y], np.zeros(2 * m)])
+    P = np.zeros((2 * m + 2, 2 * m + 2))
+    P[:m, :m], P[m:m + 2, m:m + 2] = 2.0 * H[:m, :m], 2.0 * K
     settings = clarabel.DefaultSettings()
     settings.verbose = False
+    settings.direct_solve_method = "faer"
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-12
-    out = clarabel.DefaultSolver(sp.triu(sp.csc_matrix(big), format="csc"),
-                                 np.concatenate([2.0 * q, np.zeros(m)]), sp.csc_matrix(A), b,
+    out = clarabel.DefaultSolver(sp.triu(sp.csc_matrix(P), format="csc"),
+                                 np.concatenate([2.0 * H[:m, m], np.zeros(m + 2)]),
+                                 sp.csc_matrix(A), b,
                                  [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(2 * m + 1)],
                                  settings).solve()
     if str(out.status).split(".")[-1] not in ("Solved", "AlmostSolved"):
         return None
     z = np.asarray(out.x[:m])
-    pattern, signs = active & ~unsettled, np.where(active & ~unsettled, s, 0.0)
+    pattern, signs = active & ~free, np.where(active & ~free, s, 0.0)
     pattern[C] = np.abs(z) > SUPPORT_TOL
     signs[C] = np.where(pattern[C], np.sign(z), 0.0)
     pattern[y], signs[y] = True, 1.0

@@ -50,3 +50,19 @@ def test_a_drift_beyond_the_limit_refactorises():
     assert solver.factorisations == 2
     expected = _direct(Q, far, np.ones(len(far)))
     assert np.abs(x - expected).max() < 1e-9 * np.abs(expected).max()
+
+
+def test_columns_outside_a_support_serve_its_later_solves():
+    """SupportFactor.columns(F, C) is SuperLU's Q_FF^-1 Q_FC to 1e-9 of its size, and solves on F
+    plus some of C then need neither a factorisation nor new columns (the work stays)."""
+    mesh, L, w, Q, F = _setup()
+    solver = factor.SupportFactor(L, w)
+    C = np.setdiff1d(mesh.ring(F, 1), F)[:len(F) // 16]          # within the drift kept
+    X = solver.columns(F, C)
+    expected = _direct(Q, F, Q[F][:, C].toarray())
+    assert np.abs(X - expected).max() < 1e-9 * np.abs(expected).max()
+    work = solver.work
+    B = np.union1d(F, C[::3])
+    b = np.random.default_rng(2).normal(size=len(B))
+    assert np.abs(solver.solve(B, b) - _direct(Q, B, b)).max() < 1e-9 * np.abs(_direct(Q, B, b)).max()
+    assert solver.factorisations == 1 and solver.work == work

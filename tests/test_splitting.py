@@ -6,6 +6,7 @@ import pytest
 import msk
 from msk import local, qp, splitting
 from msk.certificate import SUPPORT_TOL
+from msk.factor import SupportFactor
 from msk.kernel import kernel, tmax
 from msk.quality import stiffness
 from msk.repro.timing import resized
@@ -72,19 +73,41 @@ def test_auto_finishes_a_banded_kernel_from_admm(name, scale):
     assert np.abs(found.f - whole.values).max() <= 1e-6
 
 
-def test_a_cycling_active_set_is_settled_over_the_vertices_it_changes(monkeypatch):
-    """On the bunny brought to 3K vertices, B_t at t_max/4 at the vertex nearest the centroid:
-    from ADMM's iterate the active set goes round among a few vertices; solved exactly over those
-    (local._settle), the kernel is Clarabel's to 1e-6. Without that step the local solver fails."""
+def _bunny_3k_at_a_quarter():
     mesh = resized(msk.load_mesh("bunny"), 3000)
     y = int(np.argmin(np.linalg.norm(mesh.V - mesh.V.mean(axis=0), axis=1)))
     t_max = tmax(mesh, y, "biharmonic")
-    problem = qp.kernel_problem(mesh, y, "biharmonic", t_max / 4)
-    found = local.solve(mesh, problem)
     whole = kernel(mesh, y, "biharmonic", scale=1 / 4, t_max=t_max, solver="clarabel")
+    return mesh, qp.kernel_problem(mesh, y, "biharmonic", t_max / 4), whole.values
+
+
+def test_a_kernel_near_its_limit_is_settled_over_admms_zeros(monkeypatch):
+    """On the bunny brought to 3K vertices, B_t at t_max/4 at the vertex nearest the centroid: ADMM
+    leaves too few zeros for a band (under BAND_FROM of the mesh); solved exactly over them
+    (local._settle), the active set certifies from there without a factorisation of its own (one in
+    all, _settle's), and the kernel is Clarabel's to 1e-6. Without that step the local solver does not answer."""
+    mesh, problem, whole = _bunny_3k_at_a_quarter()
+    found = local.solve(mesh, problem)
+    stage = found.attempts[0]
+    assert found.method == "admm+active-set"
+    assert 0 < stage["settled"] < local.BAND_FROM * mesh.n_vertices
+    assert stage["factorisations"] == 1
+    assert np.abs(found.f - whole).max() <= 1e-6
+    monkeypatch.setattr(local, "ZEROS_SETTLED", 0)
+    assert local.solve(mesh, problem).f is None
+
+
+def test_a_cycling_active_set_is_settled_over_the_vertices_it_changes(monkeypatch):
+    """The same kernel from ADMM's support grown by a ring (its zeros not settled, the band test
+    off): the active set goes round among a few vertices; solved exactly over those, the kernel
+    is Clarabel's to 1e-6. Without that step the local solver fails."""
+    mesh, problem, whole = _bunny_3k_at_a_quarter()
+    monkeypatch.setattr(local, "ZEROS_SETTLED", 0)
+    monkeypatch.setattr(local, "BAND_FROM", 0.0)
+    found = local.solve(mesh, problem)
     assert found.method == "admm+active-set"
     assert 0 < found.attempts[0]["settled"] <= local.SETTLE_MAX
-    assert np.abs(found.f - whole.values).max() <= 1e-6
+    assert np.abs(found.f - whole).max() <= 1e-6
     monkeypatch.setattr(local, "SETTLE_MAX", 0)
     assert local.solve(mesh, problem).f is None
 
@@ -101,3 +124,30 @@ def test_admm_is_not_tried_on_a_stiff_mesh():
     assert predicted and local.SPLIT_FROM * cow.n_vertices <= region.sum()
     assert region.sum() <= (1 - local.BAND_FROM) * cow.n_vertices
     assert "admm" not in [a.get("start") for a in local.solve(cow, problem).attempts]
+
+
+def test_settling_the_free_vertices_gives_the_kernels_pattern_there():
+    """local._settle with the kernel's own pattern outside a set C of free vertices (the 120 of
+    smallest |f| on the icosphere at t_max/4, B_t: its nodal line and its zeros), their signs
+    scrambled: the small problem over C returns the kernel's zeros and signs on C, since every
+    optimum over C and the rest of the pattern is the kernel (msk.local._settle's derivation)."""
+    mesh = msk.sphere(4)
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", tmax(mesh, 0, "biharmonic") / 4)
+    exact = qp.solve(problem, "clarabel", tight=True).f
+    support = np.abs(exact) > SUPPORT_TOL
+    free = np.zeros(mesh.n_vertices, bool)
+    free[np.argsort(np.abs(exact), kind="stable")[:120]] = True
+    clear = (np.abs(exact) > 1e-5) | (np.abs(exact) < 1e-9)    # away from SUPPORT_TOL
+    assert (free & ~support).sum() > 0 and (free & support).sum() > 0
+    scrambled = np.where(free, np.random.default_rng(0).choice([-1.0, 1.0], mesh.n_vertices),
+                         np.sign(exact) * support)
+    factor = SupportFactor(problem.L, problem.w)
+    pattern, signs = local._settle(problem, support | free, scrambled, free, factor)
+    assert np.array_equal(pattern[clear], support[clear])
+    assert np.array_equal(signs[clear], (np.sign(exact) * support)[clear])
+    # the active set from there stops at once, on the columns the small problem left in the factor
+    f, _, info = local.active_set(problem, pattern, signs, factor=factor)
+    assert info["iterations"] == 1 and info["factorisations"] == 0
+    assert np.abs(f - exact).max() < 1e-7
+    # the scrambled signs themselves are not the kernel's
+    assert not np.array_equal(scrambled[free & support], np.sign(exact)[free & support])
