@@ -84,8 +84,9 @@ def _bunny_3k_at_a_quarter():
 def test_a_kernel_near_its_limit_is_settled_over_admms_zeros(monkeypatch):
     """On the bunny brought to 3K vertices, B_t at t_max/4 at the vertex nearest the centroid: ADMM
     leaves too few zeros for a band (under BAND_FROM of the mesh); solved exactly over them
-    (local._settle), the active set certifies from there without a factorisation of its own (one in
-    all, _settle's), and the kernel is Clarabel's to 1e-6. Without that step the local solver does not answer."""
+    (local._settle), the active set certifies from there without a factorisation of its own (one
+    in all, _settle's), and the kernel is Clarabel's to 1e-6. Without that step the local solver
+    does not answer."""
     mesh, problem, whole = _bunny_3k_at_a_quarter()
     found = local.solve(mesh, problem)
     stage = found.attempts[0]
