@@ -18,12 +18,13 @@ t_max/16 (or ``--scale``):
 :data:`msk.local.SPLIT_STIFFNESS`), to measure why not. ``--sweep`` instead runs ADMM alone at the
 first centre for several :data:`msk.splitting.RHO_PER_LAM`. ``--rings N`` starts the active set
 from ADMM's support grown by N rings (:data:`msk.local.SPLIT_RINGS`; a ``rings`` column and a
-``_ringsN`` file). ``--stiffness`` prints the stiffness per
+``_ringsN`` file). ``--size N`` brings the mesh to about N vertices as Table 1 does
+(:func:`msk.repro.timing.resized`; a ``_N`` file). ``--stiffness`` prints the stiffness per
 vertex of the meshes :mod:`msk.local` names for the gate. Writes ``benchmarks/out/bench_splitting[_MESH].csv``
 (``_sweep``, ``_stiffness``). Run from the repository root::
 
     .venv/bin/python benchmarks/bench_splitting.py [--mesh NAME] [--centres 1,2] [--scale 1/16]
-        [--force] [--rings N] [--sweep] [--stiffness]
+        [--size N] [--force] [--rings N] [--sweep] [--stiffness]
 """
 
 from __future__ import annotations
@@ -119,6 +120,7 @@ def main() -> None:
     parser.add_argument("--mesh", default="bunny")
     parser.add_argument("--centres", help="comma separated vertices (default: bench_solvers.py's five)")
     parser.add_argument("--scale", default="1/16", help="t / t_max (default 1/16)")
+    parser.add_argument("--size", type=int, help="the mesh brought to about this many vertices, as Table 1's")
     parser.add_argument("--force", action="store_true", help="run the local stage past the stiffness gate")
     parser.add_argument("--rings", type=int, help="rings added to ADMM's support (default: SPLIT_RINGS)")
     parser.add_argument("--sweep", action="store_true", help="ADMM alone at several RHO_PER_LAM")
@@ -132,10 +134,11 @@ def main() -> None:
         print(table.to_markdown(index=False, floatfmt=".3g"))
         return
     mesh = hard_meshes.load(args.mesh)
+    mesh = resized(mesh, args.size) if args.size else mesh
     scale = float(Fraction(args.scale))
     centres = ([int(c) for c in args.centres.split(",")] if args.centres else
                [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])
-    suffix = "" if args.mesh == "bunny" else f"_{args.mesh}"
+    suffix = ("" if args.mesh == "bunny" else f"_{args.mesh}") + (f"_{args.size}" if args.size else "")
     if args.sweep:
         table = pd.DataFrame(_sweep(mesh, centres[0], scale))
         write_table(table, out / f"bench_splitting{suffix}_sweep.csv")

@@ -32,8 +32,10 @@ import scipy.sparse as sp
 QDLDL_COLUMNS = 50.0
 CHOLMOD_COLUMNS = 2.3        # times sqrt(|F|)
 # drifting vertices kept before B is factorised afresh (and at most a sixteenth of the factorised
-# support): S grows as the square of the drift
-MAX_DRIFT = 600
+# support): S grows as the square of the drift. As many as msk.local._settle may leave as columns
+# (msk.local.ZEROS_SETTLED): on the 28K bunny at t_max/4, B_t's 800 zeros of ADMM at centre 8646
+# then cost one factorisation in place of three (benchmarks/bench_splitting.py --scale 1/4)
+MAX_DRIFT = 1024
 # supports from which CHOLMOD factorises: below, QDLDL factorises faster (0.085 s against 0.11 s
 # at 9.5K rows), above CHOLMOD (0.45 s against 0.58 s at 22.6K)
 CHOLMOD_FROM = 12000

@@ -48,7 +48,7 @@ import scipy.sparse as sp
 from msk import qp, splitting
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 from msk.coarse import coarse_kernel, predicted_support
-from msk.factor import SupportFactor
+from msk.factor import MAX_DRIFT, SupportFactor
 from msk.quality import stiffness
 from msk.spectral import global_biharmonic_kernel
 
@@ -94,7 +94,12 @@ LIMIT_FROM = 0.33
 # alone the active set fails at three of them after 12)
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
-ZEROS_SETTLED = 1024
+ZEROS_SETTLED = MAX_DRIFT           # their columns stay in the factor
+# the active set's budget from there, so that a failure costs little: on the 28K bunny it needs at
+# most one factorisation of its own; on the 53K bunny at t_max/4 at centre 27081 ADMM's signs are
+# wrong at 249 vertices outside its zeros (its largest difference 0.031), and the active set does
+# not converge (bench_splitting.py --size 53000 --centres 33747,27081 --scale 1/4)
+ZEROS_BUDGET = 3.0
 SPLIT_BUDGET = 12.0
 SPLIT_PATIENCE = 40
 # and only on meshes whose stiffness (msk.quality.stiffness) is at most SPLIT_STIFFNESS per vertex
@@ -291,15 +296,16 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
                                                    "seconds": time.perf_counter() - started,
                                                    "admm_seconds": admm_seconds}])
     # the active set, and where it cycles among a few vertices the exact kernel over them
-    # (_settle) to start it again, within SPLIT_BUDGET factorisations in all (each start from a
-    # settled pattern at least SETTLE_BUDGET)
+    # (_settle) to start it again, within SPLIT_BUDGET factorisations in all (ZEROS_BUDGET from
+    # ADMM's zeros settled; each start from a settled pattern at least SETTLE_BUDGET)
     start = (region, signs) if settled is None else settled
     work, first = factor.work, region.sum()
+    budget = SPLIT_BUDGET if settled is None else ZEROS_BUDGET
     info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0,
             "settled": int(zeros.sum()) if settled is not None else 0, "seconds": 0.0}
     for round_ in range(1 + SETTLE_ROUNDS):
         history = []
-        left = SPLIT_BUDGET - (factor.work - work) / first
+        left = budget - (factor.work - work) / first
         f, _, step = active_set(problem, *start, budget=max(left, SETTLE_BUDGET if round_ else 0.0),
                                 patience=SPLIT_PATIENCE, factor=factor, history=history)
         info |= {"support": step["support"]} | {

@@ -45,7 +45,7 @@ def test_a_drift_beyond_the_limit_refactorises():
     solver = factor.SupportFactor(L, w)
     solver.solve(F, np.ones(len(F)))
     far = np.sort(mesh.ring(F, 6))
-    assert len(np.setdiff1d(far, F)) > factor.MAX_DRIFT
+    assert len(np.setdiff1d(far, F)) > min(factor.MAX_DRIFT, len(F) / 16)
     x = solver.solve(far, np.ones(len(far)))
     assert solver.factorisations == 2
     expected = _direct(Q, far, np.ones(len(far)))
