@@ -268,9 +268,9 @@ def well_shaped(problem: qp.Problem) -> bool:
 
 def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
     """B_t by the active set (at most :data:`SPLIT_BUDGET` factorisations) from ADMM's iterate
-    (:func:`msk.splitting.admm`): from its pattern settled over its zeros (:func:`_settle`) where
-    they are at most :data:`ZEROS_SETTLED`, else from its support grown by :data:`SPLIT_RINGS`
-    rings and its signs, if its zeros are at least :data:`BAND_FROM` of the mesh (a band); f None
+    (:func:`msk.splitting.admm`): from its support grown by :data:`SPLIT_RINGS` rings and its signs
+    where its zeros are at least :data:`BAND_FROM` of the mesh (a band), else from its pattern
+    settled over its zeros (:func:`_settle`) where they are at most :data:`ZEROS_SETTLED`; f None
     if it does not certify."""
     started = time.perf_counter()
     factor = SupportFactor(problem.L, problem.w) if factor is None else factor
@@ -281,14 +281,17 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
     for _ in range(SPLIT_RINGS):           # a ring vertex takes its support neighbours' sign
         signs = np.where(signs != 0, signs, np.sign(mesh.adjacency @ signs))
     region = signs != 0
-    # where ADMM's zeros are few (B_t near its limit: 26 to 800 of the bunny's 28K at t_max/4,
-    # and they hold every vertex where ADMM's sign is wrong, bench_splitting.py), the kernel is
-    # solved exactly over them, the rest of ADMM's signs kept, and the active set starts from that
+    # where ADMM's zeros are few, no band (B_t near its limit: 26 to 800 of the bunny's 28K at
+    # t_max/4, and they hold every vertex where ADMM's sign is wrong, bench_splitting.py), the
+    # kernel is solved exactly over them, the rest of ADMM's signs kept, and the active set starts
+    # from that; a band is left to the active set (Table 1's 2K bunny at t_max/16, centre 1695:
+    # 0.51 s of CPU with its zeros settled at cd1ee28, 0.16 s from the band at 194ec0c)
     zeros = g == 0
+    banded = zeros.sum() >= BAND_FROM * problem.n
     settled = (_settle(problem, ~zeros, np.sign(g), zeros, factor)
-               if 0 < zeros.sum() <= ZEROS_SETTLED else None)
+               if not banded and 0 < zeros.sum() <= ZEROS_SETTLED else None)
     admm_seconds = time.perf_counter() - started
-    if settled is None and zeros.sum() < BAND_FROM * problem.n:
+    if settled is None and not banded:
         return LocalSolution(f=None, certificate=None, method="none",
                              seconds=time.perf_counter() - begin,
                              attempts=attempts + [{"method": "admm+active-set", "start": "admm",
