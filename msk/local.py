@@ -88,10 +88,11 @@ LIMIT_FROM = 0.33
 # from ADMM's iterate (msk.splitting), with a budget of SPLIT_BUDGET factorisations of its first
 # support, where ADMM leaves at least BAND_FROM of the mesh zero (benchmarks/bench_splitting.py: on
 # the 28K bunny at t_max/16 ADMM's zeros are a band of 9.9K to 15.2K vertices, and all five centres
-# certify on 2 or 3 factorisations); where it leaves at most ZEROS_SETTLED, the kernel is first
-# solved exactly over its zeros (_settle): at t_max/4 there are 26 to 800, they hold every vertex
-# of a wrong sign, and all five centres certify on one or two factorisations (from ADMM's support
-# alone the active set fails at three of them after 12)
+# certify on 2 or 3 factorisations); where it leaves fewer (no band) and at most ZEROS_SETTLED,
+# the kernel is first solved exactly over its zeros (_settle): at t_max/4 there are 26 to 800,
+# they hold every vertex of a wrong sign, and all five centres certify on one factorisation
+# (bench_splitting.py --scale 1/4; from ADMM's support alone the active set fails at three of
+# them after 12)
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
 ZEROS_SETTLED = MAX_DRIFT           # their columns stay in the factor
@@ -156,7 +157,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
     :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
     the active set too, unless B_t is near its limit (:func:`_from_limit`). B_t whose coarse
-    kernel has a zero band is tried first from ADMM's iterate (:func:`_by_splitting`).
+    kernel covers a third of the mesh or more is tried first from ADMM's iterate
+    (:func:`_by_splitting`).
 
     Parameters
     ----------
