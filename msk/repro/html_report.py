@@ -237,13 +237,23 @@ def made_by(manifest: pd.DataFrame | None, results) -> dict:
             for row in manifest.itertuples(index=False)}
 
 
+def stale_banner(text: str) -> str:
+    """The head of a ``STALE.md`` (Markdown ``text``) as HTML: its title in bold, its first
+    paragraph, and a link to the whole file, so that the verdicts stay on the first screen."""
+    blocks = [block.strip() for block in text.strip().split("\n\n") if block.strip()]
+    title = blocks.pop(0).lstrip("#").strip() if blocks and blocks[0].startswith("#") else ""
+    head = (f"**{title}.** " if title else "") + (blocks[0] if blocks else "")
+    return markdown_html(f"{head} [Why, and what changed: {STALE}]({STALE})", STALE)
+
+
 def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
          manifest: pd.DataFrame | None = None, beyond: pd.DataFrame | None = None) -> str:
     """The page: ``claims`` (claims.csv: id, paper, measured, verdict, table), ``beyond``
     (beyond.csv, the same columns: the questions beyond the paper) and :func:`sections` of the
     folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
     provenance.json) names the run, ``manifest`` (manifest.csv) the rule and commit of each figure
-    and table; a ``STALE.md`` in ``results`` is shown first.
+    and table; the head of a ``STALE.md`` in ``results``
+    (:func:`stale_banner`) is shown first.
 
     Raises
     ------
@@ -282,7 +292,7 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     env = Environment(autoescape=True, undefined=StrictUndefined, trim_blocks=False)
     return env.from_string(PAGE).render(claims=rows_of(claims), beyond=rows_of(beyond), sections=found,
                                         run=run,
-                                        stale=Markup(markdown_html(stale.read_text())) if stale.exists()
+                                        stale=Markup(stale_banner(stale.read_text())) if stale.exists()
                                         else "")
 
 
