@@ -175,16 +175,15 @@ def test_beyond_questions_without_their_tables_are_not_measured(tmp_path):
     assert found.id.tolist() == ["B1", "B2", "B3"] and (found.verdict == "not measured").all()
 
 
-def test_a_stale_folder_shows_the_head_of_its_stale_file_and_links_the_rest(tmp_path):
+def test_a_stale_folder_shows_the_title_of_its_stale_file_and_links_the_rest(tmp_path):
     results, figures = run_folder(tmp_path)
     (results / "STALE.md").write_text("# Stale: made at abc1234\n\nThree commits change `msk/`.\n\n"
                                       "- **first commit.** what it changed\n\n"
                                       "| a | b |\n|---|---|\n| 1 | 2 |\n")
     text = page(claims_table(), results, figures, CAPTIONS)
-    banner = re.search(r'<div class="stale">(.*?)</div>', text, re.S).group(1)
-    assert "<strong>Stale: made at abc1234.</strong> Three commits change <code>msk/</code>." in banner
-    assert '<a href="STALE.md">' in banner
-    assert "first commit" not in banner and "<table>" not in banner
+    banner = re.search(r'<span class="stale">(.*?)</span>', text, re.S).group(1)
+    assert "<strong>Stale: made at abc1234.</strong>" in banner and '<a href="STALE.md">' in banner
+    assert "Three commits" not in banner and "first commit" not in banner and "<table>" not in banner
     # the banner comes before the verdicts
     assert text.index('class="stale"') < text.index('id="claims"')
     (results / "STALE.md").unlink()

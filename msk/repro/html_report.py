@@ -185,17 +185,16 @@ figure { margin: 1.2em 0; } img { max-width: 100%; height: auto; display: block;
 figcaption { font-size: 14px; max-width: 75em; } figcaption .source { color: #666; }
 .made { color: #777; font-size: 12px; font-family: system-ui, sans-serif; }
 figcaption .made { display: block; }
-.stale { background: #fde9c9; padding: 0.2em 1em; margin: 0.5em 0; }
+.stale { background: #fde9c9; padding: 0 4px; }
 .table { margin: 1em 0; } .scroll { overflow: auto; max-height: 40em; max-width: 100%; }
 .table h4 { margin: 0.3em 0; font-weight: normal; font-family: monospace; }
 </style></head>
 <body>
 <h1>msk: Rustamov, <i>Multiscale Biharmonic Kernels</i> (SGP 2011), reproduced</h1>
-<p class="lead">Each claim of the paper beside what this run measured, with a verdict computed from the
-tables by <code>msk/repro/report.py</code>. {{ run }} Also: <a href="report.md">report.md</a>,
-<a href="claims.csv">claims.csv</a>, <a href="manifest.csv">manifest.csv</a> (the rule and commit of
-each figure and table); runtimes in Snakemake's <code>report.html</code>.</p>
-{% if stale %}<div class="stale">{{ stale }}</div>{% endif %}
+<p class="lead">Each claim of the paper beside what this run measured, its verdict computed from the
+tables by <code>msk/repro/report.py</code>. {{ run }} {{ stale }} Also: <a href="report.md">report.md</a>,
+<a href="claims.csv">claims.csv</a>, <a href="manifest.csv">manifest.csv</a> (each file's rule and
+commit), <code>report.html</code> (Snakemake's, with runtimes).</p>
 {% macro verdicts(id, rows, first) %}<table id="{{ id }}" class="verdicts">
 <thead><tr><th>{{ first }}</th><th>verdict</th>
 <th>{{ "the paper" if id == "claims" else "the question" }}</th><th>measured</th>
@@ -237,13 +236,12 @@ def made_by(manifest: pd.DataFrame | None, results) -> dict:
             for row in manifest.itertuples(index=False)}
 
 
-def stale_banner(text: str) -> str:
-    """The head of a ``STALE.md`` (Markdown ``text``) as HTML: its title in bold, its first
-    paragraph, and a link to the whole file, so that the verdicts stay on the first screen."""
-    blocks = [block.strip() for block in text.strip().split("\n\n") if block.strip()]
-    title = blocks.pop(0).lstrip("#").strip() if blocks and blocks[0].startswith("#") else ""
-    head = (f"**{title}.** " if title else "") + (blocks[0] if blocks else "")
-    return markdown_html(f"{head} [Why, and what changed: {STALE}]({STALE})", STALE)
+def stale_banner(text: str) -> Markup:
+    """The title of a ``STALE.md`` (Markdown ``text``, its first line) as a line of HTML with a
+    link to the whole file, for the page's lead paragraph, so that the verdicts stay on the first
+    screen."""
+    title = text.strip().splitlines()[0].lstrip("#").strip() if text.strip() else "Stale"
+    return Markup('<span class="stale"><strong>{}.</strong> <a href="{}">Why: {}</a></span>').format(title, STALE, STALE)
 
 
 def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
@@ -252,8 +250,8 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     (beyond.csv, the same columns: the questions beyond the paper) and :func:`sections` of the
     folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
     provenance.json) names the run, ``manifest`` (manifest.csv) the rule and commit of each figure
-    and table; the head of a ``STALE.md`` in ``results``
-    (:func:`stale_banner`) is shown first.
+    and table; the title of a ``STALE.md`` in
+    ``results`` (:func:`stale_banner`) is shown first.
 
     Raises
     ------
@@ -292,8 +290,7 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     env = Environment(autoescape=True, undefined=StrictUndefined, trim_blocks=False)
     return env.from_string(PAGE).render(claims=rows_of(claims), beyond=rows_of(beyond), sections=found,
                                         run=run,
-                                        stale=Markup(stale_banner(stale.read_text())) if stale.exists()
-                                        else "")
+                                        stale=stale_banner(stale.read_text()) if stale.exists() else "")
 
 
 def main(snakemake) -> None:
