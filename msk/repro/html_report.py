@@ -241,7 +241,8 @@ def stale_banner(text: str) -> Markup:
     link to the whole file, for the page's lead paragraph, so that the verdicts stay on the first
     screen."""
     title = text.strip().splitlines()[0].lstrip("#").strip() if text.strip() else "Stale"
-    return Markup('<span class="stale"><strong>{}.</strong> <a href="{}">Why: {}</a></span>').format(title, STALE, STALE)
+    return Markup('<span class="stale"><strong>{}.</strong> <a href="{}">Why: {}</a></span>').format(
+        title, STALE, STALE)
 
 
 def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
