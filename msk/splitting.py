@@ -12,14 +12,14 @@ With the areas in units of their mean (:meth:`msk.qp.Problem.normalised`), ``Q =
     u <- u + f - g
 
 (over-relaxed by :data:`RELAXATION`). ``rho kappa`` tends to the budget's multiplier ``lam``, and
-``rho`` is :data:`RHO_PER_LAM` ``lam``; ``rho`` starts at :data:`RHO_START`, and
-after :data:`PROBE` iterations the matrix is factorised once more with the rho that ``rho kappa``
-asks, if it is more than twice off. After :data:`ITERATIONS` iterations more, ``g``'s zeros are
-the band to a few hundred vertices at its edges (B_t at t_max/16 at the 28K bunny's five centres of
-benchmarks/bench_splitting.py: bands of 9.9K to 15.2K vertices; ``g`` is zero at 386 to 676
-vertices of the support and nonzero at 143 to 1,173 of the band, and within 4.7e-4 of the
-kernel), and :mod:`msk.local`'s active set finishes from ``g``'s support and signs: B_t to machine
-precision, certified like every other answer.
+``rho`` is :data:`RHO_PER_LAM` ``lam``; ``rho`` starts at :data:`RHO_START`, and after :data:`PROBE`
+iterations, once the budget binds (``kappa > 0``), the matrix is factorised once more with the rho
+that ``rho kappa`` asks, if it is more than twice off. After :data:`ITERATIONS` iterations more,
+``g``'s zeros are the band to a few hundred vertices at its edges (B_t at t_max/16 at the 28K
+bunny's five centres of benchmarks/bench_splitting.py: bands of 9.9K to 15.2K vertices; ``g`` is
+zero at 386 to 676 vertices of the support and nonzero at 143 to 1,173 of the band, and within
+4.7e-4 of the kernel), and :mod:`msk.local`'s active set finishes from ``g``'s support and signs:
+B_t to machine precision, certified like every other answer.
 """
 
 from __future__ import annotations
@@ -37,6 +37,10 @@ RELAXATION = 1.6
 RHO_PER_LAM = 20.0
 RHO_START = 3e-4       # rho of the first PROBE iterations (areas in units of their mean)
 PROBE = 25
+# iterations the probe may wait for the budget to bind: on the 53K bunny (Table 1's) at t_max/4,
+# centre 27081, kappa is still 0 after 25 (rho stayed 20 times too large: 249 wrong signs after
+# 125 iterations), positive after 43 (then 0 wrong signs 33 iterations later)
+PROBE_WAIT = 75
 ITERATIONS = 100
 
 
@@ -55,15 +59,20 @@ def admm(problem: qp.Problem) -> np.ndarray:
     g, u = np.zeros(n), np.zeros(n)
     g[y] = 1.0
     rho, kappa, solve = RHO_START, 0.0, _f_step(Q, A, b, RHO_START)
-    for iteration in range(PROBE + ITERATIONS):
+    probed, iteration, last = False, 0, PROBE + PROBE_WAIT + ITERATIONS
+    while iteration < last:
         f = solve(rho * (g - u))
         relaxed = RELAXATION * f + (1.0 - RELAXATION) * g
         g, kappa = _project(relaxed + u, w, t, kappa)
         u += relaxed - g
+        iteration += 1
+        # the probe, once the budget binds (kappa > 0), then ITERATIONS more
         wanted = RHO_PER_LAM * rho * kappa
-        if iteration == PROBE - 1 and wanted > 0 and not 0.5 <= wanted / rho <= 2.0:
-            u *= rho / wanted                  # u is the multiplier over rho
-            rho, solve = wanted, _f_step(Q, A, b, wanted)
+        if not probed and iteration >= PROBE and (wanted > 0 or iteration == PROBE + PROBE_WAIT):
+            probed, last = True, iteration + ITERATIONS
+            if wanted > 0 and not 0.5 <= wanted / rho <= 2.0:
+                u *= rho / wanted              # u is the multiplier over rho
+                rho, solve = wanted, _f_step(Q, A, b, wanted)
     return g
 
 

@@ -54,6 +54,30 @@ def test_admm_forms_the_kernels_zero_band():
     assert problem.w @ np.abs(g) == pytest.approx(problem.t, rel=1e-12)
 
 
+def test_admms_probe_waits_for_the_budget_to_bind(monkeypatch):
+    """With rho started ten thousand times too large (RHO_START 3 on the icosphere at t_max/8), the
+    budget binds only after the probe's PROBE iterations; the probe waits for it, sets rho from
+    the budget's multiplier, and ADMM ends within 5e-3 of the kernel as from the usual start. Not
+    waiting (PROBE_WAIT 0) keeps the large rho, and the iterate is more than 1e-2 off."""
+    mesh = msk.sphere(4)
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", tmax(mesh, 0, "biharmonic") / 8)
+    exact = kernel(mesh, 0, "biharmonic", t=problem.t, solver="clarabel").values
+    monkeypatch.setattr(splitting, "RHO_START", 3.0)
+    kappas, project = [], splitting._project
+
+    def recorded(*args):
+        g, kappa = project(*args)
+        kappas.append(kappa)
+        return g, kappa
+
+    monkeypatch.setattr(splitting, "_project", recorded)
+    g = splitting.admm(problem)
+    assert next(i for i, kappa in enumerate(kappas) if kappa > 0) >= splitting.PROBE
+    assert np.abs(g - exact).max() < 5e-3
+    monkeypatch.setattr(splitting, "PROBE_WAIT", 0)
+    assert np.abs(splitting.admm(problem) - exact).max() > 1e-2
+
+
 def test_admm_is_for_the_biharmonic_kernel():
     mesh = msk.sphere(2)
     problem = qp.kernel_problem(mesh, 0, "prebiharmonic", mesh.area / 8)
