@@ -16,15 +16,17 @@ t_max/16 (or ``--scale``):
 
 ``--force`` runs the local stage also where ``auto`` does not try it (the stiffness gate,
 :data:`msk.local.SPLIT_STIFFNESS`), to measure why not. ``--sweep`` instead runs ADMM alone at the
-first centre for several :data:`msk.splitting.RHO_PER_LAM`. ``--rings N`` starts the active set
-from ADMM's support grown by N rings (:data:`msk.local.SPLIT_RINGS`; a ``rings`` column and a
-``_ringsN`` file). ``--size N`` brings the mesh to about N vertices as Table 1 does
-(:func:`msk.repro.timing.resized`; a ``_N`` file). ``--stiffness`` prints the stiffness per
-vertex of the meshes :mod:`msk.local` names for the gate. Writes ``benchmarks/out/bench_splitting[_MESH].csv``
-(``_sweep``, ``_stiffness``). Run from the repository root::
+first centre for several :data:`msk.splitting.RHO_PER_LAM`. ``--rings N`` starts the active set from
+ADMM's support grown by N rings (:data:`msk.local.SPLIT_RINGS`; a ``rings`` column and a ``_ringsN``
+file); ``--edge-rings N`` settles a band's edge of N rings (:data:`msk.local.EDGE_RINGS`, 0: none;
+an ``_edgeN`` file). ``--size N`` brings the mesh to about N vertices as Table 1 does
+(:func:`msk.repro.timing.resized`; a ``_N`` file). ``--stiffness`` prints the stiffness per vertex
+of the meshes :mod:`msk.local` names for the gate. Writes
+``benchmarks/out/bench_splitting[_MESH].csv`` (``_sweep``, ``_stiffness``).
+Run from the repository root::
 
     .venv/bin/python benchmarks/bench_splitting.py [--mesh NAME] [--centres 1,2] [--scale 1/16]
-        [--size N] [--force] [--rings N] [--sweep] [--stiffness]
+        [--size N] [--force] [--rings N] [--edge-rings N] [--sweep] [--stiffness]
 """
 
 from __future__ import annotations
@@ -123,6 +125,8 @@ def main() -> None:
     parser.add_argument("--size", type=int, help="the mesh brought to about this many vertices, as Table 1's")
     parser.add_argument("--force", action="store_true", help="run the local stage past the stiffness gate")
     parser.add_argument("--rings", type=int, help="rings added to ADMM's support (default: SPLIT_RINGS)")
+    parser.add_argument("--edge-rings", type=int,
+                        help="rings of a band's edge settled (default: EDGE_RINGS; 0: none)")
     parser.add_argument("--sweep", action="store_true", help="ADMM alone at several RHO_PER_LAM")
     parser.add_argument("--stiffness", action="store_true", help="stiffness per vertex of the gate's meshes")
     args = parser.parse_args()
@@ -143,16 +147,19 @@ def main() -> None:
         table = pd.DataFrame(_sweep(mesh, centres[0], scale))
         write_table(table, out / f"bench_splitting{suffix}_sweep.csv")
     else:
-        kept = local.SPLIT_RINGS
-        local.SPLIT_RINGS = kept if args.rings is None else args.rings
+        kept = local.SPLIT_RINGS, local.EDGE_RINGS
+        local.SPLIT_RINGS = kept[0] if args.rings is None else args.rings
+        local.EDGE_RINGS = kept[1] if args.edge_rings is None else args.edge_rings
         suffix += "" if args.rings is None else f"_rings{args.rings}"
+        suffix += "" if args.edge_rings is None else f"_edge{args.edge_rings}"
         rows = []
         try:
             for y in centres:
-                rows.append(_row(mesh, y, scale, args.force) | {"rings": local.SPLIT_RINGS})
+                rows.append(_row(mesh, y, scale, args.force)
+                            | {"rings": local.SPLIT_RINGS, "edge_rings": local.EDGE_RINGS})
                 print(rows[-1], flush=True)
         finally:
-            local.SPLIT_RINGS = kept
+            local.SPLIT_RINGS, local.EDGE_RINGS = kept
         table = pd.DataFrame(rows)
         write_table(table, out / f"bench_splitting{suffix}.csv")
         print(f"median speed-up of auto over clarabel-faer: {table.speedup_vs_faer.median():.2f}")

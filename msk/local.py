@@ -84,23 +84,24 @@ LIMIT_PATIENCE = 20
 LIMIT_ITERATIONS = 60
 LIMIT_BUDGET = 2.0
 LIMIT_FROM = 0.33
-# B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more is solved by the active set
-# from ADMM's iterate (msk.splitting), with a budget of SPLIT_BUDGET factorisations of its first
-# support, where ADMM leaves at least BAND_FROM of the mesh zero (benchmarks/bench_splitting.py: on
-# the 28K bunny at t_max/16 ADMM's zeros are a band of 9.9K to 15.2K vertices, and all five centres
-# certify on 2 or 3 factorisations); where it leaves fewer (no band) and at most ZEROS_SETTLED,
-# the kernel is first solved exactly over its zeros (_settle): at t_max/4 there are 26 to 800,
-# they hold every vertex of a wrong sign, and all five centres certify on one factorisation
-# (bench_splitting.py --scale 1/4; from ADMM's support alone the active set fails at three of
-# them after 12)
+# B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more is solved from ADMM's iterate
+# (msk.splitting). Where ADMM leaves at least BAND_FROM of the mesh zero (a band), the kernel is
+# first solved exactly over the band's edge (_settle over its EDGE_RINGS rings next to ADMM's
+# support) if that has at most ZEROS_SETTLED vertices, else the active set starts from ADMM's support
+# with a budget of SPLIT_BUDGET factorisations of it (benchmarks/bench_splitting.py: on the 28K
+# bunny at t_max/16 ADMM's zeros are a band of 9.9K to 15.2K vertices, its edge more than
+# ZEROS_SETTLED, and all five centres certify on 2 or 3 factorisations; on the 53K bunny the kernel's
+# support reaches past ADMM's by up to three rings and from one ring more the active set swings and
+# fails at two of five centres after 12: --size 53000). Where ADMM leaves fewer zeros (no band) and
+# at most ZEROS_SETTLED, the kernel is solved exactly over all of them: at t_max/4 there are 26 to 800
+# on the 28K bunny, they hold every vertex of a wrong sign, and all five centres certify on one
+# factorisation (--scale 1/4). From a settled pattern, each change of the active set's step is
+# settled in turn, up to SETTLE_STEPS times (_by_settling).
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
+EDGE_RINGS = 2
 ZEROS_SETTLED = MAX_DRIFT           # their columns stay in the factor
-# the active set's budget from there, so that a failure costs little: on the 28K bunny it needs at
-# most one factorisation of its own; on the 53K bunny at t_max/4 at centre 27081 ADMM's signs are
-# wrong at 249 vertices outside its zeros (its largest difference 0.031), and the active set does
-# not converge (bench_splitting.py --size 53000 --centres 33747,27081 --scale 1/4)
-ZEROS_BUDGET = 3.0
+SETTLE_STEPS = 6
 SPLIT_BUDGET = 12.0
 SPLIT_PATIENCE = 40
 # and only on meshes whose stiffness (msk.quality.stiffness) is at most SPLIT_STIFFNESS per vertex
@@ -119,6 +120,10 @@ SETTLE_BUDGET = 2.0
 # ADMM's zeros overshoot the band at its edges (bench_splitting.py's zero_off_band): the active set
 # starts from its support and SPLIT_RINGS rings more, a ring vertex with its neighbours' sign
 SPLIT_RINGS = 1
+# a settled vertex is in the support where one of its two rows |z| <= h has a multiplier below
+# SLACK_RATIO of their sum (or |z| > SUPPORT_TOL): the 53K bunny's B_t at t_max/16 has values of
+# 1e-8 to 1e-7 at the edge of its support, which the interior point's values do not tell from zero
+SLACK_RATIO = 1e-4
 # the working set's rounds stop once the parts solved would add up to more than this fraction of
 # the domain's vertices (an interior-point solve of the whole domain costs about as much). On the
 # 53.5K subdivided human (benchmarks/bench_working_set.py) P_t at t_max/256 needs 4 or 5 rounds of
@@ -290,8 +295,11 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
     # 0.51 s of CPU with its zeros settled at cd1ee28, 0.16 s from the band at 194ec0c)
     zeros = g == 0
     banded = zeros.sum() >= BAND_FROM * problem.n
-    settled = (_settle(problem, ~zeros, np.sign(g), zeros, factor)
-               if not banded and 0 < zeros.sum() <= ZEROS_SETTLED else None)
+    # a band's edge: its vertices within EDGE_RINGS rings of ADMM's support, where the kernel's
+    # support overshoots ADMM's by more rings than the active set recovers from
+    free = zeros & _rings(mesh, ~zeros, EDGE_RINGS) if banded else zeros
+    settled = (_settle(problem, ~zeros, np.sign(g), free, factor, keep=True)
+               if 0 < free.sum() <= ZEROS_SETTLED else None)
     admm_seconds = time.perf_counter() - started
     if settled is None and not banded:
         return LocalSolution(f=None, certificate=None, method="none",
@@ -300,28 +308,13 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
                                                    "zeros": int(zeros.sum()), "skipped": "no band",
                                                    "seconds": time.perf_counter() - started,
                                                    "admm_seconds": admm_seconds}])
-    # the active set, and where it cycles among a few vertices the exact kernel over them
-    # (_settle) to start it again, within SPLIT_BUDGET factorisations in all (ZEROS_BUDGET from
-    # ADMM's zeros settled; each start from a settled pattern at least SETTLE_BUDGET)
-    start = (region, signs) if settled is None else settled
-    work, first = factor.work, region.sum()
-    budget = SPLIT_BUDGET if settled is None else ZEROS_BUDGET
-    info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0,
-            "settled": int(zeros.sum()) if settled is not None else 0, "seconds": 0.0}
-    for round_ in range(1 + SETTLE_ROUNDS):
-        history = []
-        left = budget - (factor.work - work) / first
-        f, _, step = active_set(problem, *start, budget=max(left, SETTLE_BUDGET if round_ else 0.0),
-                                patience=SPLIT_PATIENCE, factor=factor, history=history)
-        info |= {"support": step["support"]} | {
-            key: info[key] + step[key] for key in ("iterations", "seconds")}
-        if f is not None:
-            break
-        cycling = _cycling(history, problem.y)
-        start = None if cycling is None else _settle(problem, *history[-1], cycling, factor)
-        if start is None:
-            break
-        info["settled"] += int(cycling.sum())
+    info = {"method": "admm+active-set", "iterations": 0, "factorisations": 0, "settled": 0,
+            "seconds": 0.0, "zeros": int(zeros.sum())}
+    if settled is not None:
+        info["settled"] = int(free.sum())
+        f = _by_settling(mesh, problem, *settled, factor, info)
+    else:
+        f = _from_band(problem, region, signs, factor, info)
     if f is None:
         info["converged"] = False
     info["factorisations"] = factor.factorisations - factorised     # _settle's too
@@ -334,6 +327,81 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
                              attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,
                          attempts=attempts)
+
+
+def _from_band(problem: qp.Problem, region, signs, factor: SupportFactor, info: dict):
+    """(n,) f or None: the active set from ADMM's support ``region`` and ``signs``, and where it
+    cycles among a few vertices the exact kernel over them (:func:`_settle`) to start it again,
+    within :data:`SPLIT_BUDGET` factorisations in all (each start from a settled pattern at least
+    :data:`SETTLE_BUDGET`); adds its iterations, seconds, support and vertices settled to
+    ``info``."""
+    start, work, first = (region, signs), factor.work, region.sum()
+    f = None
+    for round_ in range(1 + SETTLE_ROUNDS):
+        history = []
+        left = SPLIT_BUDGET - (factor.work - work) / first
+        f, _, step = active_set(problem, *start, budget=max(left, SETTLE_BUDGET if round_ else 0.0),
+                                patience=SPLIT_PATIENCE, factor=factor, history=history)
+        info |= {"support": step["support"]} | {
+            key: info[key] + step[key] for key in ("iterations", "seconds")}
+        if f is not None:
+            break
+        cycling = _cycling(history, problem.y)
+        start = None if cycling is None else _settle(problem, *history[-1], cycling, factor)
+        if start is None:
+            break
+        info["settled"] += int(cycling.sum())
+    return f
+
+
+def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
+                 factor: SupportFactor, info: dict):
+    """(n,) f or None: from a settled pattern, the active set's step, but each change (vertices to
+    leave the support or to enter it) settled (:func:`_settle` over the changes and their ring),
+    up to :data:`SETTLE_STEPS` times; adds its iterations, seconds, support and vertices settled
+    to ``info``.
+
+    The plain step moves every violator at once; from ADMM's band settled on the 53K bunny at
+    t_max/16 (centre 33747: 181 vertices missing from the support, 2 too many) it then swings to
+    1,078 missing and does not converge in 10 factorisations; settled, the changes go 149, 13, 0
+    (benchmarks/bench_splitting.py --size 53000 --scale 1/16)."""
+    begin, y, f, before = time.perf_counter(), problem.y, None, None
+    for _ in range(SETTLE_STEPS):
+        info["iterations"] += 1
+        try:
+            f, lam, mu, s = _equality_solve(problem, active, s, factor)
+        except (np.linalg.LinAlgError, ValueError, RuntimeError):
+            f = None
+            break
+        g = gradient(problem.L, problem.w, f)
+        keep = active & (s * f > 0)
+        keep[y] = True
+        add = _additions(problem.L, g, lam, mu, True, active)
+        changed = (active & ~keep) | add
+        if not changed.any():
+            break
+        f = None
+        if before is not None and np.array_equal(changed, before):
+            # settled again, the same changes: values the small problem does not tell from zero
+            # (the 53K bunny at t_max/16: -1.2e-8 to -3.8e-8), so the plain step
+            active = keep | add
+            s = np.where(active, np.where(add, -np.sign(g + mu), s), 0.0)
+            continue
+        free, before = _rings(mesh, changed, 1), changed
+        settled = _settle(problem, active, s, free, factor) if free.sum() <= ZEROS_SETTLED else None
+        if settled is None:
+            break
+        active, s = settled
+        info["settled"] += int(free.sum())
+    info |= {"support": int(active.sum()), "seconds": info["seconds"] + time.perf_counter() - begin}
+    return f
+
+
+def _rings(mesh, region: np.ndarray, rings: int) -> np.ndarray:
+    """(n,) bool: ``region`` grown by ``rings`` rings of neighbours."""
+    for _ in range(rings):
+        region = region | (mesh.adjacency @ region)
+    return region
 
 
 def _cycling(history: list, y: int) -> np.ndarray | None:
@@ -349,7 +417,7 @@ def _cycling(history: list, y: int) -> np.ndarray | None:
 
 
 def _settle(problem: qp.Problem, active: np.ndarray, s: np.ndarray, free: np.ndarray,
-            factor: SupportFactor):
+            factor: SupportFactor, keep: bool = False):
     """The exact kernel over the vertices ``free``, the rest of the pattern kept (exact form).
 
     The vertices ``C`` of ``free`` become the unknowns ``z = f_C`` of a small problem; the others
@@ -362,8 +430,9 @@ def _settle(problem: qp.Problem, active: np.ndarray, s: np.ndarray, free: np.nda
     in ``|C| + 2`` unknowns); its zeros and signs on ``C`` complete the pattern. Costs ``|C| + 3``
     solves with ``factor``, two dense ``|S|`` by ``|C| + 3`` matrices and one ``|C|``-square.
 
-    ``X`` is kept in ``factor`` as the columns of ``C`` (:meth:`msk.factor.SupportFactor.columns`),
-    so that the active set's solves on the pattern found need no new ones.
+    With ``keep``, ``S`` is factorised and ``X`` kept in ``factor`` as the columns of ``C``
+    (:meth:`msk.factor.SupportFactor.columns`), so that the solves on the pattern found need no
+    new ones (for many free vertices); else ``X`` is solved on the factor as it is (for a few).
 
     Returns
     -------
@@ -378,7 +447,7 @@ def _settle(problem: qp.Problem, active: np.ndarray, s: np.ndarray, free: np.nda
     m, Cy = len(C), np.append(C, y)
     ws = w[S] * s[S]
     M = np.column_stack([ws, w[S]])
-    X = factor.columns(S, C)
+    X = factor.columns(S, C) if keep else factor.solve(S, factor.block(S, C).toarray())
     solved = factor.solve(S, np.column_stack([factor.block(S, np.array([y])).toarray(), M]))
     x_y, V = solved[:, 0], solved[:, 1:]
     H = factor.block(Cy, Cy).toarray() - factor.block(Cy, S) @ np.column_stack([X, x_y])
@@ -404,10 +473,15 @@ def _settle(problem: qp.Problem, active: np.ndarray, s: np.ndarray, free: np.nda
                                  settings).solve()
     if str(out.status).split(".")[-1] not in ("Solved", "AlmostSolved"):
         return None
-    z = np.asarray(out.x[:m])
+    z, duals = np.asarray(out.x[:m]), np.asarray(out.z)
+    # a vertex of C is zero where both of its rows z <= h, -z <= h bind (their multipliers add up
+    # to the budget's): one of them slack means z != 0, of its sign, however small z is
+    up, down = duals[2:2 + m], duals[2 + m:]
+    nonzero = np.minimum(up, down) <= SLACK_RATIO * (up + down)
     pattern, signs = active & ~free, np.where(active & ~free, s, 0.0)
-    pattern[C] = np.abs(z) > SUPPORT_TOL
-    signs[C] = np.where(pattern[C], np.sign(z), 0.0)
+    pattern[C] = nonzero | (np.abs(z) > SUPPORT_TOL)
+    signs[C] = np.where(pattern[C], np.where(np.abs(z) > SUPPORT_TOL, np.sign(z),
+                                             np.where(down < up, 1.0, -1.0)), 0.0)
     pattern[y], signs[y] = True, 1.0
     return pattern, signs
 

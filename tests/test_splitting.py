@@ -108,14 +108,15 @@ def _bunny_3k_at_a_quarter():
 def test_a_kernel_near_its_limit_is_settled_over_admms_zeros(monkeypatch):
     """On the bunny brought to 3K vertices, B_t at t_max/4 at the vertex nearest the centroid: ADMM
     leaves too few zeros for a band (under BAND_FROM of the mesh); solved exactly over them
-    (local._settle), the active set certifies from there without a factorisation of its own (one
-    in all, _settle's), and the kernel is Clarabel's to 1e-6. Without that step the local solver
-    does not answer."""
+    (local._settle), and the few changes of the step after settled on the same factor, the kernel
+    certifies without a factorisation but _settle's first, and it is Clarabel's to 1e-6. Without
+    that step the local solver does not answer."""
     mesh, problem, whole = _bunny_3k_at_a_quarter()
     found = local.solve(mesh, problem)
     stage = found.attempts[0]
     assert found.method == "admm+active-set"
-    assert 0 < stage["settled"] < local.BAND_FROM * mesh.n_vertices
+    assert 0 < stage["zeros"] < local.BAND_FROM * mesh.n_vertices
+    assert stage["settled"] >= stage["zeros"]
     assert stage["factorisations"] == 1
     assert np.abs(found.f - whole).max() <= 1e-6
     monkeypatch.setattr(local, "ZEROS_SETTLED", 0)
@@ -167,7 +168,7 @@ def test_settling_the_free_vertices_gives_the_kernels_pattern_there():
     scrambled = np.where(free, np.random.default_rng(0).choice([-1.0, 1.0], mesh.n_vertices),
                          np.sign(exact) * support)
     factor = SupportFactor(problem.L, problem.w)
-    pattern, signs = local._settle(problem, support | free, scrambled, free, factor)
+    pattern, signs = local._settle(problem, support | free, scrambled, free, factor, keep=True)
     assert np.array_equal(pattern[clear], support[clear])
     assert np.array_equal(signs[clear], (np.sign(exact) * support)[clear])
     # the active set from there stops at once, on the columns the small problem left in the factor
