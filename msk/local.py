@@ -87,16 +87,19 @@ LIMIT_FROM = 0.33
 # B_t whose coarse kernel's support is SPLIT_FROM of the mesh or more is solved from ADMM's iterate
 # (msk.splitting). Where ADMM leaves at least BAND_FROM of the mesh zero (a band), the kernel is
 # first solved exactly over the band's edge (_settle over its EDGE_RINGS rings next to ADMM's
-# support) if that has at most ZEROS_SETTLED vertices, else the active set starts from ADMM's support
-# with a budget of SPLIT_BUDGET factorisations of it (benchmarks/bench_splitting.py: on the 28K
-# bunny at t_max/16 ADMM's zeros are a band of 9.9K to 15.2K vertices, its edge more than
-# ZEROS_SETTLED, and all five centres certify on 2 or 3 factorisations; on the 53K bunny the kernel's
-# support reaches past ADMM's by up to three rings and from one ring more the active set swings and
-# fails at two of five centres after 12: --size 53000). Where ADMM leaves fewer zeros (no band) and
-# at most ZEROS_SETTLED, the kernel is solved exactly over all of them: at t_max/4 there are 26 to 800
-# on the 28K bunny, they hold every vertex of a wrong sign, and all five centres certify on one
-# factorisation (--scale 1/4). From a settled pattern, each change of the active set's step is
-# settled in turn, up to SETTLE_STEPS times (_by_settling).
+# support) if that has at most ZEROS_SETTLED vertices and under BAND_FROM of the mesh (on the 2K
+# bunny the edge is 40 % of the mesh, and settling it takes 0.61 s against 0.25 s for the active
+# set, bench_splitting.py --size 2000 --centres 1695 --edge-rings 0), else the active set starts
+# from ADMM's support with a budget of SPLIT_BUDGET factorisations of it
+# (benchmarks/bench_splitting.py: on the 28K bunny at t_max/16 ADMM's zeros are a band of 9.9K to
+# 15.2K vertices, its edge more than ZEROS_SETTLED, and all five centres certify on 2 or 3
+# factorisations; on the 53K bunny the kernel's support reaches past ADMM's by up to three rings and
+# from one ring more the active set swings and fails at two of five centres after 12: --size 53000).
+# Where ADMM leaves fewer zeros (no band) and at most ZEROS_SETTLED, the kernel is solved exactly
+# over all of them: at t_max/4 there are 26 to 800 on the 28K bunny, they hold every vertex of a
+# wrong sign, and all five centres certify on one factorisation (--scale 1/4). From a settled
+# pattern, each change of the active set's step is settled in turn, up to SETTLE_STEPS times
+# (_by_settling).
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
 EDGE_RINGS = 2
@@ -299,7 +302,7 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
     # support overshoots ADMM's by more rings than the active set recovers from
     free = zeros & _rings(mesh, ~zeros, EDGE_RINGS) if banded else zeros
     settled = (_settle(problem, ~zeros, np.sign(g), free, factor, keep=True)
-               if 0 < free.sum() <= ZEROS_SETTLED else None)
+               if 0 < free.sum() <= min(ZEROS_SETTLED, BAND_FROM * problem.n) else None)
     admm_seconds = time.perf_counter() - started
     if settled is None and not banded:
         return LocalSolution(f=None, certificate=None, method="none",
