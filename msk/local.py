@@ -391,7 +391,9 @@ def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
             s = np.where(active, np.where(add, -np.sign(g + mu), s), 0.0)
             continue
         free, before = _rings(mesh, changed, 1), changed
-        settled = _settle(problem, active, s, free, factor) if free.sum() <= ZEROS_SETTLED else None
+        # many columns are cheaper kept in a factorisation than solved on the one there is
+        settled = (_settle(problem, active, s, free, factor, keep=free.sum() > SETTLE_MAX)
+                   if free.sum() <= ZEROS_SETTLED else None)
         if settled is None:
             break
         active, s = settled

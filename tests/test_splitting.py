@@ -1,5 +1,7 @@
 """ADMM's iterate for B_t (msk.splitting) and the active set that finishes from it (msk.local)."""
 
+import time
+
 import numpy as np
 import pytest
 
@@ -177,3 +179,43 @@ def test_settling_the_free_vertices_gives_the_kernels_pattern_there():
     assert np.abs(f - exact).max() < 1e-7
     # the scrambled signs themselves are not the kernel's
     assert not np.array_equal(scrambled[free & support], np.sign(exact)[free & support])
+
+
+def test_settling_each_change_converges_where_the_plain_step_swings():
+    """On the patch at t_max/8, B_t from its own pattern with the support's edge removed (its
+    vertices within two rings of the zeros, as where ADMM's zeros overshoot the band): with each
+    change of the step settled (local._by_settling) the kernel comes back, to 1e-6 of Clarabel's,
+    in at most two steps; the plain active set from the same pattern does not converge within 12
+    factorisations."""
+    mesh = msk.patch(41)
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", tmax(mesh, 0, "biharmonic") / 8)
+    exact = qp.solve(problem, "clarabel", tight=True).f
+    support = np.abs(exact) > SUPPORT_TOL
+    active = support & ~local._rings(mesh, ~support, 2)
+    active[0] = True
+    signs = np.where(active, np.sign(exact), 0.0)
+    assert (support & ~active).sum() > 100
+    info = {"iterations": 0, "settled": 0, "seconds": 0.0}
+    f = local._by_settling(mesh, problem, active, signs, SupportFactor(problem.L, problem.w), info)
+    assert f is not None and np.abs(f - exact).max() < 1e-6
+    assert info["iterations"] <= 2 and info["settled"] > 0
+    plain, _, _ = local.active_set(problem, active, signs, budget=12.0, patience=40)
+    assert plain is None
+
+
+def test_a_thin_band_edge_is_settled_before_the_active_set(monkeypatch):
+    """_by_splitting settles a band's edge (EDGE_RINGS rings of ADMM's zeros next to its support)
+    where it is under BAND_FROM of the mesh: on the patch at t_max/8 (zeros on 38 % of it) with
+    BAND_FROM at 0.3 the edge is settled and the kernel certifies, within 1e-6 of Clarabel's;
+    with EDGE_RINGS 0 nothing is settled and the active set starts from ADMM's support."""
+    mesh = msk.patch(41)
+    problem = qp.kernel_problem(mesh, 0, "biharmonic", tmax(mesh, 0, "biharmonic") / 8)
+    exact = qp.solve(problem, "clarabel", tight=True).f
+    monkeypatch.setattr(local, "BAND_FROM", 0.3)
+    found = local._by_splitting(mesh, problem, None, time.perf_counter(), [])
+    stage = found.attempts[-1]
+    assert stage["zeros"] >= 0.3 * mesh.n_vertices and 0 < stage["settled"]
+    assert found.f is not None and np.abs(found.f - exact).max() < 1e-6
+    monkeypatch.setattr(local, "EDGE_RINGS", 0)
+    found = local._by_splitting(mesh, problem, None, time.perf_counter(), [])
+    assert found.attempts[-1]["settled"] == 0
