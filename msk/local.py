@@ -99,12 +99,13 @@ LIMIT_FROM = 0.33
 # over all of them: at t_max/4 there are 26 to 800 on the 28K bunny, they hold every vertex of a
 # wrong sign, and all five centres certify on one factorisation (--scale 1/4). From a settled
 # pattern, each change of the active set's step is settled in turn, up to SETTLE_STEPS times
-# (_by_settling).
+# (_by_settling; the 53K bunny at t_max/16, centre 45066: 653, 100, 49, 28, 20 changes, then one
+# plain step, then none).
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
 EDGE_RINGS = 2
 ZEROS_SETTLED = MAX_DRIFT           # their columns stay in the factor
-SETTLE_STEPS = 6
+SETTLE_STEPS = 10
 SPLIT_BUDGET = 12.0
 SPLIT_PATIENCE = 40
 # and only on meshes whose stiffness (msk.quality.stiffness) is at most SPLIT_STIFFNESS per vertex
