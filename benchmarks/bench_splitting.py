@@ -20,13 +20,14 @@ first centre for several :data:`msk.splitting.RHO_PER_LAM`. ``--rings N`` starts
 ADMM's support grown by N rings (:data:`msk.local.SPLIT_RINGS`; a ``rings`` column and a ``_ringsN``
 file); ``--edge-rings N`` settles a band's edge of N rings (:data:`msk.local.EDGE_RINGS`, 0: none;
 an ``_edgeN`` file). ``--size N`` brings the mesh to about N vertices as Table 1 does
-(:func:`msk.repro.timing.resized`; a ``_N`` file). ``--stiffness`` prints the stiffness per vertex
-of the meshes :mod:`msk.local` names for the gate. Writes
-``benchmarks/out/bench_splitting[_MESH].csv`` (``_sweep``, ``_stiffness``).
+(:func:`msk.repro.timing.resized`; a ``_N`` file). ``--trace`` runs the local stage alone and lists
+each call of :func:`msk.local._settle` (its free vertices, the support it returns; a ``_trace``
+file). ``--stiffness`` prints the stiffness per vertex of the meshes :mod:`msk.local` names for the
+gate. Writes ``benchmarks/out/bench_splitting[_MESH].csv`` (``_sweep``, ``_stiffness``).
 Run from the repository root::
 
     .venv/bin/python benchmarks/bench_splitting.py [--mesh NAME] [--centres 1,2] [--scale 1/16]
-        [--size N] [--force] [--rings N] [--edge-rings N] [--sweep] [--stiffness]
+        [--size N] [--force] [--rings N] [--edge-rings N] [--sweep] [--trace] [--stiffness]
 """
 
 from __future__ import annotations
@@ -106,6 +107,35 @@ def _sweep(mesh, y, scale) -> list[dict]:
     return rows
 
 
+def _trace(mesh, y, scale) -> list[dict]:
+    """The local stage alone, one row per call of msk.local._settle: its free vertices (ADMM's
+    zeros or the band's edge first, then each step's changes and their ring) and the support it
+    returns; then the stage's outcome."""
+    problem = qp.kernel_problem(mesh, y, "biharmonic", scale * tmax(mesh, y, "biharmonic"))
+    rows, settle = [], local._settle
+
+    def traced(problem, active, s, free, factor, keep=False):
+        start = time.perf_counter()
+        out = settle(problem, active, s, free, factor, keep)
+        rows.append({"mesh": mesh.name, "centre": y, "scale": scale, "call": len(rows) + 1,
+                     "free": int(free.sum()), "keep": keep,
+                     "support": np.nan if out is None else int(out[0].sum()),
+                     "seconds": time.perf_counter() - start})
+        print(rows[-1], flush=True)
+        return out
+
+    local._settle = traced
+    try:
+        found = local._by_splitting(mesh, problem, None, time.perf_counter(), [])
+    finally:
+        local._settle = settle
+    stage = found.attempts[-1]
+    rows.append({"mesh": mesh.name, "centre": y, "scale": scale, "call": "stage",
+                 "certified": found.f is not None, "iterations": stage.get("iterations"),
+                 "factorisations": stage.get("factorisations"), "seconds": found.seconds})
+    return rows
+
+
 def _stiffness() -> list[dict]:
     bunny = msk.load_mesh("bunny")
     meshes = [("bunny 3K", resized(bunny, 3000)), ("bunny", bunny), ("bunny 53K", resized(bunny, 53000)),
@@ -128,6 +158,8 @@ def main() -> None:
     parser.add_argument("--edge-rings", type=int,
                         help="rings of a band's edge settled (default: EDGE_RINGS; 0: none)")
     parser.add_argument("--sweep", action="store_true", help="ADMM alone at several RHO_PER_LAM")
+    parser.add_argument("--trace", action="store_true",
+                        help="the local stage alone, each call of _settle (no baseline)")
     parser.add_argument("--stiffness", action="store_true", help="stiffness per vertex of the gate's meshes")
     args = parser.parse_args()
     out = Path("benchmarks/out")
@@ -146,6 +178,9 @@ def main() -> None:
     if args.sweep:
         table = pd.DataFrame(_sweep(mesh, centres[0], scale))
         write_table(table, out / f"bench_splitting{suffix}_sweep.csv")
+    elif args.trace:
+        table = pd.DataFrame([row for y in centres for row in _trace(mesh, y, scale)])
+        write_table(table, out / f"bench_splitting{suffix}_trace.csv")
     else:
         kept = local.SPLIT_RINGS, local.EDGE_RINGS
         local.SPLIT_RINGS = kept[0] if args.rings is None else args.rings
