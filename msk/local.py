@@ -99,8 +99,9 @@ LIMIT_FROM = 0.33
 # over all of them: at t_max/4 there are 26 to 800 on the 28K bunny, they hold every vertex of a
 # wrong sign, and all five centres certify on one factorisation (--scale 1/4). From a settled
 # pattern, each change of the active set's step is settled in turn, up to SETTLE_STEPS times
-# (_by_settling; the 53K bunny at t_max/16, centre 45066: 653, 100, 49, 28, 20 changes, then one
-# plain step, then none).
+# (_by_settling; the 53K bunny at t_max/16, centre 45066: after its edge, settles of 653, 100, 49,
+# 28 and 20 vertices, each step's changes with their ring, then one plain step, then none:
+# bench_splitting.py --size 53000 --centres 45066 --scale 1/16 --trace).
 SPLIT_FROM = 1 / 3
 BAND_FROM = 0.05
 EDGE_RINGS = 2
@@ -278,11 +279,13 @@ def well_shaped(problem: qp.Problem) -> bool:
 
 
 def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
-    """B_t by the active set (at most :data:`SPLIT_BUDGET` factorisations) from ADMM's iterate
-    (:func:`msk.splitting.admm`): from its support grown by :data:`SPLIT_RINGS` rings and its signs
-    where its zeros are at least :data:`BAND_FROM` of the mesh (a band), else from its pattern
-    settled over its zeros (:func:`_settle`) where they are at most :data:`ZEROS_SETTLED`; f None
-    if it does not certify."""
+    """B_t from ADMM's iterate (:func:`msk.splitting.admm`). Its pattern is settled
+    (:func:`_settle`) over its zeros where they are no band (under :data:`BAND_FROM` of the mesh),
+    or over a band's edge (:data:`EDGE_RINGS` rings next to its support) where that is under
+    :data:`BAND_FROM` of the mesh and at most :data:`ZEROS_SETTLED`, and finished by
+    :func:`_by_settling`; a band with a wider edge goes to the active set from ADMM's support
+    grown by :data:`SPLIT_RINGS` rings (:func:`_from_band`, at most :data:`SPLIT_BUDGET`
+    factorisations); f None if it does not certify."""
     started = time.perf_counter()
     factor = SupportFactor(problem.L, problem.w) if factor is None else factor
     factorised = factor.factorisations
@@ -294,13 +297,13 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
     region = signs != 0
     # where ADMM's zeros are few, no band (B_t near its limit: 26 to 800 of the bunny's 28K at
     # t_max/4, and they hold every vertex where ADMM's sign is wrong, bench_splitting.py), the
-    # kernel is solved exactly over them, the rest of ADMM's signs kept, and the active set starts
-    # from that; a band is left to the active set (Table 1's 2K bunny at t_max/16, centre 1695:
-    # 0.51 s of CPU with its zeros settled at cd1ee28, 0.16 s from the band at 194ec0c)
+    # kernel is solved exactly over them, the rest of ADMM's signs kept; of a band only its edge,
+    # its vertices within EDGE_RINGS rings of ADMM's support (where the kernel's support overshoots
+    # ADMM's by more rings than the active set recovers from), and only where it is thin (Table 1's
+    # 2K bunny at t_max/16, centre 1695: 0.51 s of CPU with all its zeros settled at cd1ee28, 0.16 s
+    # from the band at 194ec0c)
     zeros = g == 0
     banded = zeros.sum() >= BAND_FROM * problem.n
-    # a band's edge: its vertices within EDGE_RINGS rings of ADMM's support, where the kernel's
-    # support overshoots ADMM's by more rings than the active set recovers from
     free = zeros & _rings(mesh, ~zeros, EDGE_RINGS) if banded else zeros
     settled = (_settle(problem, ~zeros, np.sign(g), free, factor, keep=True)
                if 0 < free.sum() <= min(ZEROS_SETTLED, BAND_FROM * problem.n) else None)
@@ -368,7 +371,8 @@ def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
     The plain step moves every violator at once; from ADMM's band settled on the 53K bunny at
     t_max/16 (centre 33747: 181 vertices missing from the support, 2 too many) it then swings to
     1,078 missing and does not converge in 10 factorisations; settled, the changes go 149, 13, 0
-    (benchmarks/bench_splitting.py --size 53000 --scale 1/16)."""
+    (seen in a diagnostic run; ``benchmarks/bench_splitting.py --size 53000 --centres 33747
+    --scale 1/16 --trace`` lists the settles)."""
     begin, y, f, before = time.perf_counter(), problem.y, None, None
     for _ in range(SETTLE_STEPS):
         info["iterations"] += 1
@@ -404,10 +408,11 @@ def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
 
 
 def _rings(mesh, region: np.ndarray, rings: int) -> np.ndarray:
-    """(n,) bool: ``region`` grown by ``rings`` rings of neighbours."""
-    for _ in range(rings):
-        region = region | (mesh.adjacency @ region)
-    return region
+    """(n,) bool: ``region`` grown by ``rings`` rings of neighbours (:meth:`msk.domain.Domain.ring`
+    on masks)."""
+    grown = np.zeros(len(region), bool)
+    grown[mesh.ring(np.flatnonzero(region), rings)] = True
+    return grown
 
 
 def _cycling(history: list, y: int) -> np.ndarray | None:
