@@ -44,7 +44,7 @@ def workflow(tmp_path):
 
 def _snakemake(root, *args):
     exe = Path(sys.executable).with_name("snakemake")
-    subprocess.run([str(exe if exe.exists() else shutil.which("snakemake")), "-c1", "--quiet", *args],
+    subprocess.run([str(exe if exe.exists() else shutil.which("snakemake")), *args, "-c1", "--quiet"],
                    cwd=root, check=True, capture_output=True)
 
 
@@ -109,3 +109,30 @@ def test_a_file_no_rule_wrote_has_no_code_hash(workflow):
     table.to_csv(workflow / "out" / "manifest.csv", index=False)
     assert mf.check(workflow / "out" / "manifest.csv", workflow) == [
         "out/c.csv: no code hash (rule unknown)"]
+
+
+def test_job_times_count_each_job_once_with_its_wall_seconds(workflow, capsys):
+    """A job that wrote two files (one of them with a name long enough to be split into ``@``
+    folders) is one row; its seconds are its sleep and at most the run's wall time."""
+    from msk.repro import job_times
+
+    long_name = "out/" + "x" * 200 + ".csv"
+    (workflow / "Snakefile").write_text(
+        SNAKEFILE + f'\nrule c:\n    output: "out/c.csv", "{long_name}"\n'
+        '    shell: "sleep 1.2 && touch {output}"\n')
+    began = time.time()
+    _snakemake(workflow, "out/c.csv")
+    elapsed = time.time() - began
+    table = job_times.jobs(workflow, ["out"])
+    assert sorted(table.rule) == ["a", "b", "c"]
+    c = table.set_index("rule").loc["c"]
+    assert c.output == "out/c.csv" and 1.2 <= c.seconds <= elapsed
+    folder = workflow / ".snakemake" / "metadata"
+    recorded = {job_times.recorded_path(p, folder) for p in folder.rglob("*") if p.is_file()}
+    assert recorded == {"out/a.csv", "out/b.csv", "out/c.csv", long_name}
+    assert job_times.jobs(workflow, ["elsewhere"]).empty
+    summary = job_times.by_rule(table)
+    assert summary.rule.iloc[0] == "c" and summary.jobs.tolist() == [1, 1, 1]
+    assert summary.seconds.sum() == pytest.approx(table.seconds.sum())
+    assert job_times.main(["--root", str(workflow), "elsewhere"]) == 1
+    assert "no finished jobs recorded" in capsys.readouterr().err
