@@ -181,7 +181,8 @@ def test_a_stale_folder_shows_the_title_of_its_stale_file_and_links_the_rest(tmp
                                       "- **first commit.** what it changed\n\n"
                                       "| a | b |\n|---|---|\n| 1 | 2 |\n")
     text = page(claims_table(), results, figures, CAPTIONS)
-    banner = re.search(r'<span class="stale">(.*?)</span>', text, re.S).group(1)
+    banner = re.search(r'<span class="stale" title="Stale: made at abc1234">(.*?)</span>', text,
+                       re.S).group(1)
     assert "<strong>Stale: made at abc1234.</strong>" in banner and '<a href="STALE.md">' in banner
     assert "Three commits" not in banner and "first commit" not in banner and "<table>" not in banner
     # the banner comes before the verdicts

@@ -185,14 +185,16 @@ figure { margin: 1.2em 0; } img { max-width: 100%; height: auto; display: block;
 figcaption { font-size: 14px; max-width: 75em; } figcaption .source { color: #666; }
 .made { color: #777; font-size: 12px; font-family: system-ui, sans-serif; }
 figcaption .made { display: block; }
-.stale { background: #fde9c9; padding: 0 4px; }
+.stale { background: #fde9c9; padding: 0 4px; float: right; max-width: 34%; font-size: 13px;
+         font-weight: normal; line-height: 1.5em; white-space: nowrap; overflow: hidden;
+         text-overflow: ellipsis; }
 .table { margin: 1em 0; } .scroll { overflow: auto; max-height: 40em; max-width: 100%; }
 .table h4 { margin: 0.3em 0; font-weight: normal; font-family: monospace; }
 </style></head>
 <body>
-<h1>msk: Rustamov, <i>Multiscale Biharmonic Kernels</i> (SGP 2011), reproduced</h1>
+<h1>{{ stale }}msk: Rustamov, <i>Multiscale Biharmonic Kernels</i> (SGP 2011), reproduced</h1>
 <p class="lead">Each claim of the paper beside what this run measured, its verdict computed from the
-tables by <code>msk/repro/report.py</code>. {{ run }} {{ stale }} Also: <a href="report.md">report.md</a>,
+tables by <code>msk/repro/report.py</code>. {{ run }} Also: <a href="report.md">report.md</a>,
 <a href="claims.csv">claims.csv</a>, <a href="manifest.csv">manifest.csv</a> (each file's rule and
 commit), <code>report.html</code> (Snakemake's, with runtimes).</p>
 {% macro verdicts(id, rows, first) %}<table id="{{ id }}" class="verdicts">
@@ -237,12 +239,13 @@ def made_by(manifest: pd.DataFrame | None, results) -> dict:
 
 
 def stale_banner(text: str) -> Markup:
-    """The title of a ``STALE.md`` (Markdown ``text``, its first line) as a line of HTML with a
-    link to the whole file, for the page's lead paragraph, so that the verdicts stay on the first
+    """The title of a ``STALE.md`` (Markdown ``text``, its first line) as HTML with a link to the
+    whole file, for the right of the page's heading: one line at most, whatever the title's length
+    (cut short with an ellipsis, whole in the tooltip), so that the verdicts stay on the first
     screen."""
     title = text.strip().splitlines()[0].lstrip("#").strip() if text.strip() else "Stale"
-    return Markup('<span class="stale"><strong>{}.</strong> <a href="{}">Why: {}</a></span>').format(
-        title, STALE, STALE)
+    return Markup('<span class="stale" title="{}"><a href="{}">Why: {}</a> <strong>{}.</strong></span>'
+                  ).format(title, STALE, STALE, title)
 
 
 def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | None = None,
@@ -252,7 +255,7 @@ def page(claims: pd.DataFrame, results, figures, captions, provenance: dict | No
     folders ``results``, ``figures`` and ``captions`` (``report/``); ``provenance`` (as in
     provenance.json) names the run, ``manifest`` (manifest.csv) the rule and commit of each figure
     and table; the title of a ``STALE.md`` in
-    ``results`` (:func:`stale_banner`) is shown first.
+    ``results`` (:func:`stale_banner`) is shown beside the heading.
 
     Raises
     ------
