@@ -93,8 +93,8 @@ LIMIT_FROM = 0.33
 # from ADMM's support with a budget of SPLIT_BUDGET factorisations of it
 # (benchmarks/bench_splitting.py: on the 28K bunny at t_max/16 ADMM's zeros are a band of 9.9K to
 # 15.2K vertices, its edge more than ZEROS_SETTLED, and all five centres certify on 2 or 3
-# factorisations; on the 53K bunny the kernel's support reaches past ADMM's by up to three rings and
-# from one ring more the active set swings and fails at two of five centres after 12: --size 53000).
+# factorisations; on the 53K bunny, --size 53000, the edge is thin at some centres and settled first,
+# --edge-rings 0 runs without that).
 # Where ADMM leaves fewer zeros (no band) and at most ZEROS_SETTLED, the kernel is solved exactly
 # over all of them: at t_max/4 there are 26 to 800 on the 28K bunny, they hold every vertex of a
 # wrong sign, and all five centres certify on one factorisation (--scale 1/4). From a settled
@@ -126,8 +126,8 @@ SETTLE_BUDGET = 2.0
 # starts from its support and SPLIT_RINGS rings more, a ring vertex with its neighbours' sign
 SPLIT_RINGS = 1
 # a settled vertex is in the support where one of its two rows |z| <= h has a multiplier below
-# SLACK_RATIO of their sum (or |z| > SUPPORT_TOL): the 53K bunny's B_t at t_max/16 has values of
-# 1e-8 to 1e-7 at the edge of its support, which the interior point's values do not tell from zero
+# SLACK_RATIO of their sum (or |z| > SUPPORT_TOL): at the edge of a support B_t can be far below
+# SUPPORT_TOL, where the interior point's values do not tell it from zero
 SLACK_RATIO = 1e-4
 # the working set's rounds stop once the parts solved would add up to more than this fraction of
 # the domain's vertices (an interior-point solve of the whole domain costs about as much). On the
@@ -368,11 +368,10 @@ def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
     up to :data:`SETTLE_STEPS` times; adds its iterations, seconds, support and vertices settled
     to ``info``.
 
-    The plain step moves every violator at once; from ADMM's band settled on the 53K bunny at
-    t_max/16 (centre 33747: 181 vertices missing from the support, 2 too many) it then swings to
-    1,078 missing and does not converge in 10 factorisations; settled, the changes go 149, 13, 0
-    (seen in a diagnostic run; ``benchmarks/bench_splitting.py --size 53000 --centres 33747
-    --scale 1/16 --trace`` lists the settles)."""
+    The plain step moves every violator at once and can swing from a settled pattern where settling
+    each change converges (``tests/test_splitting.py``, on a patch whose support edge is removed;
+    ``benchmarks/bench_splitting.py --size 53000 --scale 1/16 --trace`` lists the settles on the
+    53K bunny)."""
     begin, y, f, before = time.perf_counter(), problem.y, None, None
     for _ in range(SETTLE_STEPS):
         info["iterations"] += 1
@@ -390,8 +389,8 @@ def _by_settling(mesh, problem: qp.Problem, active: np.ndarray, s: np.ndarray,
             break
         f = None
         if before is not None and np.array_equal(changed, before):
-            # settled again, the same changes: values the small problem does not tell from zero
-            # (the 53K bunny at t_max/16: -1.2e-8 to -3.8e-8), so the plain step
+            # settled again, the same changes: values the small problem does not tell from zero,
+            # so the plain step
             active = keep | add
             s = np.where(active, np.where(add, -np.sign(g + mu), s), 0.0)
             continue

@@ -37,9 +37,10 @@ RELAXATION = 1.6
 RHO_PER_LAM = 20.0
 RHO_START = 3e-4       # rho of the first PROBE iterations (areas in units of their mean)
 PROBE = 25
-# iterations the probe may wait for the budget to bind: on the 53K bunny (Table 1's) at t_max/4,
-# centre 27081, kappa is still 0 after 25 (rho stayed 20 times too large: 249 wrong signs after
-# 125 iterations), positive after 43 (then 0 wrong signs 33 iterations later)
+# iterations the probe may wait for the budget to bind (kappa > 0): on the 53K bunny (Table 1's) at
+# t_max/4 it had not bound after 25 at centre 27081, and with rho left at RHO_START ADMM ended with
+# 249 wrong signs (bench_splitting.py --size 53000 --scale 1/4, before this wait;
+# tests/test_splitting.py shows the wait on a patch)
 PROBE_WAIT = 75
 ITERATIONS = 100
 
