@@ -132,7 +132,7 @@ def test_job_times_count_each_job_once_with_its_wall_seconds(workflow, capsys):
     assert recorded == {"out/a.csv", "out/b.csv", "out/c.csv", long_name}
     assert job_times.jobs(workflow, ["elsewhere"]).empty
     summary = job_times.by_rule(table)
-    assert summary.rule.iloc[0] == "c" and summary.jobs.tolist() == [1, 1, 1]
+    assert summary.seconds.is_monotonic_decreasing and summary.jobs.tolist() == [1, 1, 1]
     assert summary.seconds.sum() == pytest.approx(table.seconds.sum())
     assert job_times.main(["--root", str(workflow), "elsewhere"]) == 1
     assert "no finished jobs recorded" in capsys.readouterr().err
