@@ -60,6 +60,13 @@ LARGE = 0.75
 # (the ring rule overshoots where the support's area is far below START_AREA t, e.g. B_t on meshes
 # whose t_max is of the order of their area)
 PREDICT_FROM = 5000
+# where the active set fails from the ring start (or a warm one), it tries once more from the coarse
+# kernel: the ring rule fits the bunny but not every shape. At the five centres of
+# benchmarks/bench_start.py on the 13K human, the support's area is 2.3 t to 9.8 t for P_t (the
+# rings assume 6 t) and 3.2 t to 19.9 t for B_t (20 t); the retry takes the median B_t at t_max/64
+# from 1.41 s to 0.49 s there (whole-mesh clarabel-faer 1.30 s), and where it is not needed it does
+# not run
+RETRY_FROM_COARSE = True
 # rings added to the predicted support: an aggregate is about two rings wide
 PREDICTED_RINGS = 2
 # the active set's patience for |f| (B_t) from the coarse kernel: on the 28K bunny (centre 23892,
@@ -163,9 +170,10 @@ class LocalSolution:
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
           start_t: float | None = None, factor: SupportFactor | None = None) -> LocalSolution:
-    """The kernel of ``problem`` by the active set, then the working set; ``f`` is None (and
-    ``certificate`` None) if neither certifies, with the attempts made. A start region of more than
-    :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
+    """The kernel of ``problem`` by the active set (where it fails from the ring start, once more
+    from the coarse kernel's support: :data:`RETRY_FROM_COARSE`), then the working set; ``f`` is
+    None (and ``certificate`` None) if neither certifies, with the attempts made. A start region
+    of more than :data:`LARGE` of the mesh (the whole-mesh solver's case) skips the working set, and for B_t
     the active set too, unless B_t is near its limit (:func:`_from_limit`). B_t whose coarse
     kernel covers a third of the mesh or more is tried first from ADMM's iterate
     (:func:`_by_splitting`).
@@ -214,6 +222,16 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     attempts.append(info | {"worst_residual": cert.worst if cert else np.inf,
                             "start": "coarse" if predicted else "warm" if start is not None
                             else "rings"})
+    coarse = (from_coarse(mesh, problem) if RETRY_FROM_COARSE and not predicted
+              and (cert is None or not cert.passed) else None)
+    if coarse is not None:
+        # the rings (or a warm start) missed the support: once more from the coarse kernel, and
+        # the stages below go on as from a coarse start
+        region, predicted = coarse[0], True
+        f, last, info = active_set(problem, *coarse, budget=60.0,
+                                   patience=EXACT_PREDICTED_PATIENCE if exact else 40, factor=factor)
+        cert = certify_problem(problem, f) if f is not None else None
+        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": "coarse"})
     method = "active-set"
     # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
     # slivers (a residual passed only in units of its amplification) the working set's
@@ -539,12 +557,22 @@ def start_region(mesh, problem: qp.Problem, start=None, start_t=None):
     if start is not None and region.all():
         return region, signs, False
     if grown.sum() > min(PREDICT_FROM, LARGE * problem.n):
-        guess = coarse_kernel(mesh, problem)
-        if guess is not None:
-            region = np.abs(guess) > SUPPORT_TOL
-            region[y] = True
-            return region, np.where(region, np.sign(guess), 0.0), True
+        coarse = from_coarse(mesh, problem)
+        if coarse is not None:
+            return *coarse, True
     return grown, signs, False
+
+
+def from_coarse(mesh, problem: qp.Problem):
+    """(region, signs): y and the support of the coarse kernel at budget t
+    (:func:`msk.coarse.coarse_kernel`), (n,) bool, and its signs there, (n,) float (0 elsewhere);
+    None where the coarse problem has no answer."""
+    guess = coarse_kernel(mesh, problem)
+    if guess is None:
+        return None
+    region = np.abs(guess) > SUPPORT_TOL
+    region[problem.y] = True
+    return region, np.where(region, np.sign(guess), 0.0)
 
 
 def predicted_region(mesh, problem: qp.Problem) -> np.ndarray | None:

@@ -207,6 +207,33 @@ def test_an_uncertified_candidate_is_never_returned(meshes, monkeypatch):
     assert [a.get("method", a.get("solver")) for a in k.attempts] == ["x", "y", "clarabel"]
 
 
+@pytest.fixture(scope="module")
+def human():
+    return msk.load_mesh("human")
+
+
+@pytest.mark.parametrize("retry", [True, False])
+def test_where_the_rings_miss_the_support_the_coarse_kernel_starts_again(human, monkeypatch, retry):
+    """On the 13K human, B_t at t_max/16 at vertex 11380 has a support of 1.5K vertices and an
+    area of 9 t, half the ring start's 20 t: the active set fails from the rings, and from the
+    coarse kernel's support it gives the whole-mesh kernel; without that retry the local solver
+    fails."""
+    monkeypatch.setattr(local, "RETRY_FROM_COARSE", retry)
+    y = 11380
+    t = tmax(human, y, "biharmonic") / 16
+    k = kernel(human, y, "biharmonic", t=t)
+    starts = [a.get("start") for a in k.attempts if a.get("method") == "active-set"]
+    assert k.attempts[0]["start"] == "rings" and k.attempts[0]["worst_residual"] == np.inf
+    if retry:
+        assert starts == ["rings", "coarse"] and k.solver == "local"
+        whole = kernel(human, y, "biharmonic", t=t, solver="clarabel")
+        assert np.abs(k.values - whole.values).max() <= 1e-6
+        support = np.abs(k.values) > 1e-9
+        assert 1000 < support.sum() < 2000 and human.vertex_areas[support].sum() < 10 * t
+    else:
+        assert starts == ["rings"] and k.solver != "local"
+
+
 @pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
 def test_family_is_warm_started_and_equals_independent_solves(meshes, kind):
     mesh = meshes["cow-part"]

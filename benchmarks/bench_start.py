@@ -1,0 +1,105 @@
+"""Benchmark: ``auto`` with and without its retry from the coarse kernel, against whole-mesh Clarabel.
+
+Where the active set fails from the ring start, ``auto`` tries once more from the coarse kernel's
+support and signs (:data:`msk.local.RETRY_FROM_COARSE`) before the working set and the whole-mesh
+fallback. On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh
+corpus), at five centres drawn by ``np.random.default_rng(0)`` (or ``--centres``), P_t and B_t at
+t_max/256, t_max/64, t_max/16 and t_max/4 (or ``--scales``): whole-mesh ``clarabel-faer`` (the
+baseline and the reference kernel), then ``auto`` with the retry (``retry``) and without it
+(``rings``), in turn first, each kernel's stages named. The support area over t is printed per cell: the ring
+start assumes a fixed ratio (:data:`msk.local.START_AREA`).
+
+Prints the medians per cell and writes ``benchmarks/out/bench_start_MESH.csv`` (per kernel: kind,
+scale, centre, variant, seconds, solver, stages, support vertices, support area over t, the largest
+difference to the baseline's kernel) and ``bench_start_MESH_summary.csv`` (medians per kind, scale
+and variant; the baseline's median over each variant's, and ``rings`` over ``retry``). Run from the
+repository root (about 6 minutes on the human)::
+
+    .venv/bin/python benchmarks/bench_start.py [--mesh human] [--centres 11380,8522] [--scales 1/64,1/16]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import msk
+from msk import local, qp
+from msk.certificate import SUPPORT_TOL
+from msk.repro import hard_meshes
+from msk.repro.workflow import write_table
+
+KINDS = ["prebiharmonic", "biharmonic"]
+
+
+def stages(K: msk.Kernel) -> str:
+    """The kernel's attempts in a line: method or solver, start, iterations, seconds."""
+    return ", ".join(f"{a.get('method', a.get('solver'))}"
+                     f"{' from ' + a['start'] if 'start' in a else ''}"
+                     f"{' ' + str(a['iterations']) + ' it' if 'iterations' in a else ''}"
+                     f" {a.get('seconds', 0.0):.2g} s" for a in K.attempts)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--mesh", default="human", help="mesh name (default: human)")
+    parser.add_argument("--centres", help="comma-separated vertices (default: five seeded)")
+    parser.add_argument("--scales", default="1/256,1/64,1/16,1/4", help="t over t_max, comma separated")
+    args = parser.parse_args()
+    out = Path("benchmarks/out")
+    out.mkdir(parents=True, exist_ok=True)
+    mesh = hard_meshes.load(args.mesh)
+    w = mesh.vertex_areas
+    centres = ([int(c) for c in args.centres.split(",")] if args.centres else
+               [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])
+    scales = [Fraction(s) for s in args.scales.split(",")]
+    rows = []
+    for kind in KINDS:
+        for scale in scales:
+            for y in centres:
+                t_max = msk.tmax(mesh, y, kind)
+                t = float(scale) * t_max
+                problem = qp.kernel_problem(mesh, y, kind, t, "nonneg")
+                begin = time.perf_counter()
+                reference = qp.solve(problem, "clarabel-faer").f
+                cell = {"kind": kind, "scale": str(scale), "centre": y}
+                rows.append(cell | {"variant": "clarabel-faer", "solver": "clarabel-faer",
+                                    "seconds": time.perf_counter() - begin})
+                variants = (("retry", True), ("rings", False))
+                for variant, retry in variants if len(rows) % 2 else variants[::-1]:  # both first in turn
+                    local.RETRY_FROM_COARSE = retry
+                    begin = time.perf_counter()
+                    K = msk.kernel(mesh, y, kind, t=t, t_max=t_max)
+                    seconds = time.perf_counter() - begin
+                    support = np.abs(K.values) > SUPPORT_TOL
+                    rows.append(cell | {"variant": variant, "solver": K.solver, "seconds": seconds,
+                                        "stages": stages(K), "support_vertices": int(support.sum()),
+                                        "support_area_over_t": float(w[support].sum()) / t,
+                                        "max_abs_diff": float(np.abs(K.values - reference).max())})
+                local.RETRY_FROM_COARSE = True
+                print(pd.DataFrame(rows[-3:]).drop(columns=["stages"]).to_string(
+                    index=False, float_format="%.3g", header=False), flush=True)
+    table = pd.DataFrame(rows)
+    medians = table.pivot_table(index=["kind", "scale"], columns="variant", values="seconds",
+                                aggfunc="median")
+    ratio = table[table.variant == "retry"].groupby(["kind", "scale"]).support_area_over_t
+    summary = pd.DataFrame({"clarabel_faer_seconds": medians["clarabel-faer"],
+                            "retry_seconds": medians["retry"], "rings_seconds": medians["rings"],
+                            "baseline_over_retry": medians["clarabel-faer"] / medians["retry"],
+                            "baseline_over_rings": medians["clarabel-faer"] / medians["rings"],
+                            "rings_over_retry": medians["rings"] / medians["retry"],
+                            "support_area_over_t_min": ratio.min(),
+                            "support_area_over_t_max": ratio.max()}).reset_index()
+    print(summary.to_string(index=False, float_format="%.3g"))
+    name = args.mesh.replace("/", "_")
+    write_table(table, out / f"bench_start_{name}.csv")
+    write_table(summary, out / f"bench_start_{name}_summary.csv")
+
+
+if __name__ == "__main__":
+    main()
