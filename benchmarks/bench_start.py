@@ -15,7 +15,11 @@ difference to the baseline's kernel) and ``bench_start_MESH_summary.csv`` (media
 and variant; the baseline's median over each variant's, and ``rings`` over ``retry``). Run from the
 repository root (about 6 minutes on the human)::
 
-    .venv/bin/python benchmarks/bench_start.py [--mesh human] [--centres 11380,8522] [--scales 1/64,1/16]
+    .venv/bin/python benchmarks/bench_start.py [--mesh human] [--size N] [--centres 11380,8522]
+        [--scales 1/64,1/16] [--kinds biharmonic]
+
+(``--size N``: the mesh brought to about N vertices as Table 1 does, :func:`msk.repro.timing.resized`;
+the files are then named ``MESH_N``.)
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import msk
 from msk import local, qp
 from msk.certificate import SUPPORT_TOL
 from msk.repro import hard_meshes
+from msk.repro.timing import resized
 from msk.repro.workflow import write_table
 
 KINDS = ["prebiharmonic", "biharmonic"]
@@ -50,16 +55,19 @@ def main() -> None:
     parser.add_argument("--mesh", default="human", help="mesh name (default: human)")
     parser.add_argument("--centres", help="comma-separated vertices (default: five seeded)")
     parser.add_argument("--scales", default="1/256,1/64,1/16,1/4", help="t over t_max, comma separated")
+    parser.add_argument("--kinds", default=",".join(KINDS), help="comma separated (default: both)")
+    parser.add_argument("--size", type=int, help="the mesh brought to about this many vertices, as Table 1's")
     args = parser.parse_args()
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
     mesh = hard_meshes.load(args.mesh)
+    mesh = resized(mesh, args.size) if args.size else mesh
     w = mesh.vertex_areas
     centres = ([int(c) for c in args.centres.split(",")] if args.centres else
                [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])
     scales = [Fraction(s) for s in args.scales.split(",")]
     rows = []
-    for kind in KINDS:
+    for kind in args.kinds.split(","):
         for scale in scales:
             for y in centres:
                 t_max = msk.tmax(mesh, y, kind)
@@ -96,7 +104,7 @@ def main() -> None:
                             "support_area_over_t_min": ratio.min(),
                             "support_area_over_t_max": ratio.max()}).reset_index()
     print(summary.to_string(index=False, float_format="%.3g"))
-    name = args.mesh.replace("/", "_")
+    name = args.mesh.replace("/", "_") + (f"_{args.size}" if args.size else "")
     write_table(table, out / f"bench_start_{name}.csv")
     write_table(summary, out / f"bench_start_{name}_summary.csv")
 
