@@ -43,10 +43,12 @@ KINDS = ["prebiharmonic", "biharmonic"]
 
 
 def stages(K: msk.Kernel) -> str:
-    """The kernel's attempts in a line: method or solver, start, iterations, seconds."""
+    """The kernel's attempts in a line: method or solver, start, iterations, the working set's
+    last part (vertices), seconds."""
     return ", ".join(f"{a.get('method', a.get('solver'))}"
                      f"{' from ' + a['start'] if 'start' in a else ''}"
                      f"{' ' + str(a['iterations']) + ' it' if 'iterations' in a else ''}"
+                     f"{' part ' + str(a['part_vertices']) if 'part_vertices' in a else ''}"
                      f" {a.get('seconds', 0.0):.2g} s" for a in K.attempts)
 
 
