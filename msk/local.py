@@ -215,23 +215,15 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # then does not converge (on large supports it cannot settle B_t's sign pattern), and the
     # working set's single interior-point solve is the cheaper (benchmarks/bench_large_support.py);
     # the budget lets the 38 iterations of B_t at t_max/64 on the bunny (27 factorisations) through
-    f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
-                               patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40,
-                               factor=factor)
-    cert = certify_problem(problem, f) if f is not None else None
-    attempts.append(info | {"worst_residual": cert.worst if cert else np.inf,
-                            "start": "coarse" if predicted else "warm" if start is not None
-                            else "rings"})
+    f, last, cert = _from_start(problem, region, signs, predicted, factor, attempts,
+                                "coarse" if predicted else "warm" if start is not None else "rings")
     coarse = (from_coarse(mesh, problem) if RETRY_FROM_COARSE and not predicted
               and (cert is None or not cert.passed) else None)
     if coarse is not None:
         # the rings (or a warm start) missed the support: once more from the coarse kernel, and
         # the stages below go on as from a coarse start
         region, predicted = coarse[0], True
-        f, last, info = active_set(problem, *coarse, budget=60.0,
-                                   patience=EXACT_PREDICTED_PATIENCE if exact else 40, factor=factor)
-        cert = certify_problem(problem, f) if f is not None else None
-        attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": "coarse"})
+        f, last, cert = _from_start(problem, *coarse, True, factor, attempts, "coarse")
     method = "active-set"
     # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
     # slivers (a residual passed only in units of its amplification) the working set's
@@ -265,6 +257,20 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         f, cert, method = None, None, "none"
     return LocalSolution(f=f, certificate=cert, method=method, seconds=time.perf_counter() - begin,
                          attempts=attempts)
+
+
+def _from_start(problem: qp.Problem, region, signs, predicted: bool, factor, attempts: list,
+                start: str):
+    """(f, last, certificate): :func:`active_set` from ``region`` and ``signs``, with the budget
+    and patience of a coarse start if ``predicted``; appends its info, residual and ``start`` (its
+    name) to ``attempts``. ``f`` and the certificate are None where it did not converge."""
+    exact = problem.formulation == "exact"
+    f, last, info = active_set(problem, region, signs, budget=60.0 if predicted else 40.0,
+                               patience=EXACT_PREDICTED_PATIENCE if predicted and exact else 40,
+                               factor=factor)
+    cert = certify_problem(problem, f) if f is not None else None
+    attempts.append(info | {"worst_residual": cert.worst if cert else np.inf, "start": start})
+    return f, last, cert
 
 
 def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
