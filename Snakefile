@@ -1,6 +1,7 @@
 # The msk reproduction workflow: meshes -> kernels -> tables and figures -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml | config/paper.yaml]
 import glob
+import re
 import os
 
 from snakemake.utils import min_version, validate

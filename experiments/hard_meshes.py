@@ -1,4 +1,4 @@
-"""Rule hard_meshes: every method of msk on each mesh of the corpus of hard meshes."""
+"""Rule hard_meshes: the tables of the corpus of hard meshes (rule hard_mesh) in one."""
 
 from msk.repro.hard_meshes import hard_meshes_main
 

@@ -120,6 +120,21 @@ def test_kernels_agree_with_a_second_solver(meshes, outcomes, name, kind, scale)
 
 # ---- every method on one mesh ------------------------------------------------------------------
 
+def test_the_meshes_tables_gathered_are_the_table_of_one_job(meshes, tmp_path):
+    # rule hard_mesh writes a table per mesh and rule hard_meshes gathers them: the CSV must have
+    # the bytes of the meshes' tables concatenated in one job (floats to the last bit)
+    cfg = {"centres": ["stiffest"], "scales": [0.25], "solvers": ["auto", "cvxpy:MOSEK"],
+           "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "anchors": 3, "n_scales": 2,
+           "cap_seconds": 3}
+    tables = [hm.method_table(meshes[name], cfg) for name in ("sphere3-cap", "sphere3-tiny-area")]
+    paths = [tmp_path / f"{k}.csv" for k in range(2)]
+    for table, path in zip(tables, paths, strict=True):
+        table.to_csv(path, index=False)
+    together = pd.concat(tables, ignore_index=True)
+    assert together.stiffness.nunique() == 2 and together.kkt_worst.notna().sum() == 4
+    assert hm.gathered(paths).to_csv(index=False) == together.to_csv(index=False)
+
+
 def test_method_table_has_a_row_per_call_and_an_honest_status(meshes):
     cfg = {"centres": ["stiffest"], "scales": [0.25], "solvers": ["auto", "clarabel", "cvxpy:MOSEK"],
            "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "anchors": 3, "n_scales": 2,

@@ -1,5 +1,6 @@
 """A corpus of hard meshes (slivers, caps, tiny vertex areas, decimation, boundaries) and every
-method of msk run on each (rule ``hard_meshes``; issue "real meshes with slivers").
+method of msk run on each (rule ``hard_mesh`` per mesh, ``hard_meshes`` the table; issue "real
+meshes with slivers").
 
 The corpus (:data:`CORPUS`, built by :func:`build`) is made deterministically from data the project
 has, with no download beyond what :func:`msk.load_mesh` does:
@@ -377,18 +378,6 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     return pd.DataFrame(rows).reindex(columns=COLUMNS)
 
 
-def corpus_table(names, cfg: dict) -> pd.DataFrame:
-    """:func:`method_table` of each mesh of the corpus named in ``names``, one table."""
-    tables = []
-    for name in names:
-        start = time.perf_counter()
-        mesh = build(name)
-        log.info("%r: stiffness %.3g, built in %.1f s", mesh, mesh.quality.stiffness,
-                 time.perf_counter() - start)
-        tables.append(method_table(mesh, cfg))
-    return pd.concat(tables, ignore_index=True)
-
-
 MARKDOWN = ["mesh", "y", "method", "kind", "scale", "solver", "solver_used", "status", "kkt_worst",
             "accuracy", "attempts", "warnings", "seconds"]
 
@@ -400,12 +389,33 @@ def markdown_table(table: pd.DataFrame, width: int = 60) -> pd.DataFrame:
     return out.astype(object).where(out.notna(), "")
 
 
-def hard_meshes_main(snakemake) -> None:
-    """Rule ``hard_meshes``: params cfg (the config's ``hard_meshes``); outputs csv (one row per
-    call), md (:func:`markdown_table`)."""
+def gathered(paths) -> pd.DataFrame:
+    """The tables of :func:`method_table` written as CSV at ``paths``, in that order, in one.
+
+    Read back with pandas' round-trip float parser, so that the table's CSV has the bytes of the
+    tables' concatenation written directly."""
+    return pd.concat([pd.read_csv(path, float_precision="round_trip") for path in paths],
+                     ignore_index=True).reindex(columns=COLUMNS)
+
+
+def hard_mesh_main(snakemake) -> None:
+    """Rule ``hard_mesh`` (one job per mesh): wildcard name (of the corpus), params cfg (the
+    config's ``hard_meshes``); output csv (:func:`method_table`'s rows)."""
     start_log(snakemake)
-    cfg = snakemake.params.cfg
-    table = corpus_table(cfg["meshes"], cfg)
+    start = time.perf_counter()
+    mesh = build(snakemake.wildcards.name)
+    log.info("%r: stiffness %.3g, built in %.1f s", mesh, mesh.quality.stiffness,
+             time.perf_counter() - start)
+    table = method_table(mesh, snakemake.params.cfg)
+    write_table(table, snakemake.output.csv)
+    log.info("%d calls", len(table))
+
+
+def hard_meshes_main(snakemake) -> None:
+    """Rule ``hard_meshes``: inputs the meshes' tables (rule ``hard_mesh``, in the config's
+    order); outputs csv (one row per call), md (:func:`markdown_table`)."""
+    start_log(snakemake)
+    table = gathered(snakemake.input)
     write_table(table, snakemake.output.csv)
     with atomic_path(snakemake.output.md) as tmp:
         Path(tmp).write_text(pipe_table(markdown_table(table), ".3g") + "\n")
