@@ -1,22 +1,29 @@
-"""Benchmark: ``auto`` with and without its retry from the coarse kernel, against whole-mesh Clarabel.
+"""Benchmark: ``auto`` with and without one of its stages, against whole-mesh Clarabel.
 
-Where the active set fails from the ring start, ``auto`` tries once more from the coarse kernel's
-support and signs (:data:`msk.local.RETRY_FROM_COARSE`) before the working set and the whole-mesh
-fallback. On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh
-corpus), at five centres drawn by ``np.random.default_rng(0)`` (or ``--centres``), P_t and B_t at
-t_max/256, t_max/64, t_max/16 and t_max/4 (or ``--scales``): whole-mesh ``clarabel-faer`` (the
-baseline and the reference kernel), then ``auto`` with the retry (``retry``) and without it
-(``rings``), in turn first, each kernel's stages named. The support area over t is printed per cell: the ring
+The stage (``--switch``) is one of the switches of :mod:`msk.local`:
+
+- ``retry`` (:data:`msk.local.RETRY_FROM_COARSE`): where the active set fails from the ring start,
+  ``auto`` tries once more from the coarse kernel's support and signs before the working set and
+  the whole-mesh fallback;
+- ``unsquared`` (:data:`msk.local.UNSQUARED`): an active-set answer that passes only in units of
+  its amplification is solved again on its pattern without squaring the Laplacian, before the
+  working set's tight interior-point solve and the whole-mesh fallback.
+
+On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh corpus), at
+five centres drawn by ``np.random.default_rng(0)`` (or ``--centres``), P_t and B_t at t_max/256,
+t_max/64, t_max/16 and t_max/4 (or ``--scales``): whole-mesh ``clarabel-faer`` (the baseline and
+the reference kernel), then ``auto`` with the stage (``with``) and without it (``without``), in
+turn first, each kernel's stages named. The support area over t is printed per cell: the ring
 start assumes a fixed ratio (:data:`msk.local.START_AREA`).
 
-Prints the medians per cell and writes ``benchmarks/out/bench_start_MESH.csv`` (per kernel: kind,
-scale, centre, variant, seconds, solver, stages, support vertices, support area over t, the largest
-difference to the baseline's kernel) and ``bench_start_MESH_summary.csv`` (medians per kind, scale
-and variant; the baseline's median over each variant's, and ``rings`` over ``retry``). Run from the
-repository root (about 6 minutes on the human)::
+Prints the medians per cell and writes ``benchmarks/out/bench_start_SWITCH_MESH.csv`` (per
+kernel: kind, scale, centre, variant, seconds, solver, stages, support vertices, support area over
+t, the largest difference to the baseline's kernel) and ``bench_start_SWITCH_MESH_summary.csv``
+(medians per kind, scale and variant; the baseline's median over each variant's, and ``without``
+over ``with``). Run from the repository root (about 6 minutes on the human)::
 
-    .venv/bin/python benchmarks/bench_start.py [--mesh human] [--size N] [--centres 11380,8522]
-        [--scales 1/64,1/16] [--kinds biharmonic]
+    .venv/bin/python benchmarks/bench_start.py [--switch retry] [--mesh human] [--size N]
+        [--centres 11380,8522] [--scales 1/64,1/16] [--kinds biharmonic]
 
 (``--size N``: the mesh brought to about N vertices as Table 1 does, :func:`msk.repro.timing.resized`;
 the files are then named ``MESH_N``.)
@@ -40,6 +47,7 @@ from msk.repro.timing import resized
 from msk.repro.workflow import write_table
 
 KINDS = ["prebiharmonic", "biharmonic"]
+SWITCHES = {"retry": "RETRY_FROM_COARSE", "unsquared": "UNSQUARED"}
 
 
 def stages(K: msk.Kernel) -> str:
@@ -54,6 +62,8 @@ def stages(K: msk.Kernel) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--switch", default="retry", choices=sorted(SWITCHES),
+                        help="the stage of msk.local timed with and without (default: retry)")
     parser.add_argument("--mesh", default="human", help="mesh name (default: human)")
     parser.add_argument("--centres", help="comma-separated vertices (default: five seeded)")
     parser.add_argument("--scales", default="1/256,1/64,1/16,1/4", help="t over t_max, comma separated")
@@ -68,7 +78,7 @@ def main() -> None:
     centres = ([int(c) for c in args.centres.split(",")] if args.centres else
                [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])
     scales = [Fraction(s) for s in args.scales.split(",")]
-    rows = []
+    switch, rows = SWITCHES[args.switch], []
     for kind in args.kinds.split(","):
         for scale in scales:
             for y in centres:
@@ -80,9 +90,9 @@ def main() -> None:
                 cell = {"kind": kind, "scale": str(scale), "centre": y}
                 rows.append(cell | {"variant": "clarabel-faer", "solver": "clarabel-faer",
                                     "seconds": time.perf_counter() - begin})
-                variants = (("retry", True), ("rings", False))
-                for variant, retry in variants if len(rows) % 2 else variants[::-1]:  # both first in turn
-                    local.RETRY_FROM_COARSE = retry
+                variants = (("with", True), ("without", False))
+                for variant, on in variants if len(rows) % 2 else variants[::-1]:  # both first in turn
+                    setattr(local, switch, on)
                     begin = time.perf_counter()
                     K = msk.kernel(mesh, y, kind, t=t, t_max=t_max)
                     seconds = time.perf_counter() - begin
@@ -91,22 +101,22 @@ def main() -> None:
                                         "stages": stages(K), "support_vertices": int(support.sum()),
                                         "support_area_over_t": float(w[support].sum()) / t,
                                         "max_abs_diff": float(np.abs(K.values - reference).max())})
-                local.RETRY_FROM_COARSE = True
+                setattr(local, switch, True)
                 print(pd.DataFrame(rows[-3:]).drop(columns=["stages"]).to_string(
                     index=False, float_format="%.3g", header=False), flush=True)
     table = pd.DataFrame(rows)
     medians = table.pivot_table(index=["kind", "scale"], columns="variant", values="seconds",
                                 aggfunc="median")
-    ratio = table[table.variant == "retry"].groupby(["kind", "scale"]).support_area_over_t
+    ratio = table[table.variant == "with"].groupby(["kind", "scale"]).support_area_over_t
     summary = pd.DataFrame({"clarabel_faer_seconds": medians["clarabel-faer"],
-                            "retry_seconds": medians["retry"], "rings_seconds": medians["rings"],
-                            "baseline_over_retry": medians["clarabel-faer"] / medians["retry"],
-                            "baseline_over_rings": medians["clarabel-faer"] / medians["rings"],
-                            "rings_over_retry": medians["rings"] / medians["retry"],
+                            "with_seconds": medians["with"], "without_seconds": medians["without"],
+                            "baseline_over_with": medians["clarabel-faer"] / medians["with"],
+                            "baseline_over_without": medians["clarabel-faer"] / medians["without"],
+                            "without_over_with": medians["without"] / medians["with"],
                             "support_area_over_t_min": ratio.min(),
                             "support_area_over_t_max": ratio.max()}).reset_index()
     print(summary.to_string(index=False, float_format="%.3g"))
-    name = args.mesh.replace("/", "_") + (f"_{args.size}" if args.size else "")
+    name = args.switch + "_" + args.mesh.replace("/", "_") + (f"_{args.size}" if args.size else "")
     write_table(table, out / f"bench_start_{name}.csv")
     write_table(summary, out / f"bench_start_{name}_summary.csv")
 

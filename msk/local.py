@@ -11,7 +11,9 @@ Three exact methods, all checked by the whole-mesh certificate (:mod:`msk.certif
    iteration. The support is then updated from the sign of ``f`` inside and from the dual condition
    ``|g + mu| <= lam`` (``g + lam >= 0`` for the nonneg form) outside, ``g = 2 Q f / w``. A fixed
    point is a KKT point to machine precision. It can cycle (``Q`` is not an M-matrix): it stops
-   after ``patience`` iterations without progress.
+   after ``patience`` iterations without progress. Forming ``Q`` squares the conditioning: where
+   an answer passes only in units of its amplification (next to slivers, on stiff meshes), its
+   pattern is solved again without squaring (:func:`msk.kkt.equality_solve`, :func:`_unsquared`).
 2. **Working set** (:func:`working_set`), the fallback. The kernel is solved with Clarabel on the
    part of the domain around the two-ring of a region ``R`` (:meth:`msk.domain.Domain.part`: on a
    mesh the faces touching it, on a graph the subgraph on it and its neighbours); by the partial-model
@@ -45,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from msk import qp, splitting
+from msk import kkt, qp, splitting
 from msk.certificate import SUPPORT_TOL, Certificate, certify_problem, gradient
 from msk.coarse import coarse_kernel, predicted_support
 from msk.factor import MAX_DRIFT, SupportFactor
@@ -67,6 +69,11 @@ PREDICT_FROM = 5000
 # from 1.41 s to 0.49 s there (whole-mesh clarabel-faer 1.30 s), and where it is not needed it does
 # not run
 RETRY_FROM_COARSE = True
+# an active-set answer that passes only in units of its amplification is solved again on its
+# pattern without squaring the Laplacian (_unsquared); on the 13K human the B_t kernels near t_max
+# are such answers, which otherwise went to whole-mesh Clarabel (benchmarks/bench_start.py
+# --switch unsquared)
+UNSQUARED = True
 # rings added to the predicted support: an aggregate is about two rings wide
 PREDICTED_RINGS = 2
 # the active set's patience for |f| (B_t) from the coarse kernel: on the 28K bunny (centre 23892,
@@ -225,16 +232,14 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
         region, predicted = coarse[0], True
         f, last, cert = _from_start(problem, *coarse, True, factor, attempts, "coarse")
     method = "active-set"
-    # the active set solves with Q = L W^-1 L formed, which squares the conditioning: next to
-    # slivers (a residual passed only in units of its amplification) the working set's
-    # interior-point solve of the unsquared form is the more accurate one (tests/test_hard_meshes.py,
-    # test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this).
-    # Such a pass has the support right, so the working set solves again, tight, on the part
-    # around it and the start region (P_t at t_max/16 at vertices 16473 and 14293 of the subdivided
-    # human, benchmarks/bench_working_set.py: one round of 25K and 22K vertices certifies, where
-    # the coarse prediction's part of 31K vertices at 16473 does not, nor at 14293 the part around
-    # the support alone, 21K vertices, whose values of 1e-9 in place of zeros fail)
-    if cert is not None and cert.passed and cert.amplified:
+    f, cert, stands = _unsquared(problem, f, cert, attempts)
+    # where the pattern solved unsquared does not certify, the working set solves again, tight, on
+    # the part around it and the start region (P_t at t_max/16 at vertices 16473 and 14293 of the
+    # subdivided human, benchmarks/bench_working_set.py: one round of 25K and 22K vertices
+    # certifies, where the coarse prediction's part of 31K vertices at 16473 does not, nor at
+    # 14293 the part around the support alone, 21K vertices, whose values of 1e-9 in place of
+    # zeros fail)
+    if cert is not None and cert.passed and not stands:
         method = "working-set"
         passed, passed_cert = f, cert
         f, cert, info = working_set(mesh, problem, region | last, tight=True,
@@ -273,6 +278,37 @@ def _from_start(problem: qp.Problem, region, signs, predicted: bool, factor, att
     return f, last, cert
 
 
+def _unsquared(problem: qp.Problem, f, cert: Certificate | None, attempts: list):
+    """(f, certificate, stands): whether the active set's answer ``f`` stands, and the answer.
+
+    It stands as it is where its certificate passes outright. Where it passes only in units of its
+    amplification (:attr:`msk.certificate.Certificate.amplified`: next to slivers, or on a stiff
+    mesh) its pattern (support and signs) is solved again without squaring the Laplacian
+    (:func:`msk.kkt.equality_solve`, one sparse LU of a saddle-point system, an attempt added to
+    ``attempts``), and that answer stands where it certifies; else ``f`` is returned, not standing.
+
+    The active set solves with ``Q = L W^-1 L`` formed, which squares the conditioning: next to
+    slivers its answer can pass in units of its amplification and still be off by more than an
+    interior-point solve of the unsquared form (tests/test_hard_meshes.py,
+    test_kernels_agree_with_a_second_solver, fails on the icosphere with a cap without this). Such
+    a pass has the pattern right, and the unsquared solve on it is as exact as the mesh allows.
+    """
+    if cert is None or not cert.passed or not cert.amplified:
+        return f, cert, cert is not None and cert.passed
+    if not UNSQUARED:
+        return f, cert, False
+    begin = time.perf_counter()
+    try:
+        g = kkt.equality_solve(problem, f != 0, np.sign(f))[0]
+    except (ValueError, RuntimeError, np.linalg.LinAlgError):
+        g = None
+    checked = certify_problem(problem, g) if g is not None else None
+    attempts.append({"method": "unsquared", "support": int(np.count_nonzero(f)),
+                     "seconds": time.perf_counter() - begin,
+                     "worst_residual": checked.worst if checked else np.inf})
+    return (g, checked, True) if checked is not None and checked.passed else (f, cert, False)
+
+
 def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolution:
     """B_t on a support of most of the mesh: the active set with sign flips
     (:data:`LIMIT_FLIPS`) from the support and signs of the limit ``G(., y)/G(y, y)`` (not tried
@@ -289,7 +325,8 @@ def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolu
         cert = certify_problem(problem, f) if f is not None else None
         attempts = attempts + [info | {"worst_residual": cert.worst if cert else np.inf,
                                        "start": "limit"}]
-        if cert is not None and cert.passed and not cert.amplified:
+        f, cert, stands = _unsquared(problem, f, cert, attempts)
+        if stands:
             return LocalSolution(f=f, certificate=cert, method="active-set",
                                  seconds=time.perf_counter() - begin, attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none",
@@ -352,8 +389,9 @@ def _by_splitting(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSo
     cert = certify_problem(problem, f) if f is not None else None
     attempts = attempts + [info | {"worst_residual": cert.worst if cert else np.inf,
                                    "start": "admm", "admm_seconds": admm_seconds}]
+    f, cert, stands = _unsquared(problem, f, cert, attempts)
     seconds = time.perf_counter() - begin
-    if cert is not None and cert.passed and not cert.amplified:
+    if stands:
         return LocalSolution(f=f, certificate=cert, method="admm+active-set", seconds=seconds,
                              attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none", seconds=seconds,

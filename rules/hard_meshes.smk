@@ -45,6 +45,10 @@ rule hard_meshes:
         md=f"{RESULTS}/hard_meshes.md",
     params:
         code=CODE["experiments/hard_meshes.py"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     log:
         f"{LOGS}/hard_meshes.log",
     conda:

@@ -104,10 +104,13 @@ def test_working_set_grows_a_region_too_small_within_its_work(meshes):
     assert short["vertices_solved"] <= mesh.n_vertices / 3 and not cert.passed
 
 
-def test_a_pass_in_units_of_the_amplification_is_solved_again_around_its_support():
+@pytest.mark.parametrize("unsquared", [True, False])
+def test_a_pass_in_units_of_the_amplification_is_solved_again(monkeypatch, unsquared):
     """Next to a cap the active set's answer (Q formed: the conditioning squared) passes only in
-    units of its amplification and is 1.6e-5 off an interior-point answer; the working set on the
-    part around that support and the start region, tight, gives the kernel in one round."""
+    units of its amplification and is 1.6e-5 off an interior-point answer. Its pattern solved
+    without squaring L gives the kernel; without that step (local.UNSQUARED off) the working set on
+    the part around that support and the start region, tight, gives it in one round."""
+    monkeypatch.setattr(local, "UNSQUARED", unsquared)
     mesh = hard_meshes.build("sphere3-cap")
     y = hard_meshes.stiffest_vertex(mesh)
     problem = _problem(mesh, y, "prebiharmonic", "nonneg", 1 / 64)
@@ -116,12 +119,17 @@ def test_a_pass_in_units_of_the_amplification_is_solved_again_around_its_support
     assert certify(problem.L, problem.w, y, problem.t, f, zero_mean=False,
                    formulation="nonneg").amplified
     found = local.solve(mesh, problem)
+    reference = qp.solve(problem, "cvxpy:CLARABEL", tight=True).f
+    assert np.abs(found.f - reference).max() < 1e-6 < np.abs(f - reference).max()
+    if unsquared:
+        assert [a["method"] for a in found.attempts] == ["active-set", "unsquared"]
+        assert found.method == "active-set"
+        np.testing.assert_array_equal(found.f != 0, f != 0)
+        return
     assert [a["method"] for a in found.attempts] == ["active-set", "working-set"]
     last = found.attempts[-1]
     assert last["iterations"] == 1 and last["tight"]
     assert last["part_vertices"] == len(mesh.ring(np.flatnonzero(region | support), 2))
-    reference = qp.solve(problem, "cvxpy:CLARABEL", tight=True).f
-    assert np.abs(found.f - reference).max() < 1e-6 < np.abs(f - reference).max()
 
 
 @pytest.mark.parametrize("offset, agrees", [(1e-8, True), (1e-3, False)])
@@ -150,7 +158,9 @@ def test_an_amplified_pass_stands_where_the_working_set_agrees_with_it(monkeypat
     """An active-set answer passed in units of its amplification is kept, with its certificate,
     where the working set's answer on its part fails but agrees with it; otherwise the kernel is
     left to the whole mesh (the working set's failure simulated: on the meshes of the tests its
-    tight round certifies)."""
+    tight round certifies; and the unsquared solve turned off, which certifies here, so that the
+    working set is reached)."""
+    monkeypatch.setattr(local, "UNSQUARED", False)
     mesh = hard_meshes.build("sphere3-cap")
     y = hard_meshes.stiffest_vertex(mesh)
     problem = _problem(mesh, y, "prebiharmonic", "nonneg", 1 / 64)
@@ -232,6 +242,27 @@ def test_where_the_rings_miss_the_support_the_coarse_kernel_starts_again(human, 
         assert 1000 < support.sum() < 2000 and human.vertex_areas[support].sum() < 10 * t
     else:
         assert starts == ["rings"] and k.solver != "local"
+
+
+@pytest.mark.parametrize("unsquared", [True, False])
+def test_an_amplified_pass_is_solved_again_unsquared(human, monkeypatch, unsquared):
+    """On the 13K human (stiffness 3.2K per vertex) B_t at 0.9 t_max at vertex 11381 covers the
+    whole mesh: the active set from the limit converges, but its answer passes only in units of
+    its amplification. Solved again on its pattern without squaring L it stands, within 1e-6 of
+    whole-mesh Clarabel (which passes only so too); without that, auto falls to the whole mesh."""
+    monkeypatch.setattr(local, "UNSQUARED", unsquared)
+    y = 11381
+    t = 0.9 * tmax(human, y, "biharmonic")
+    k = kernel(human, y, "biharmonic", t=t)
+    limit = [a for a in k.attempts if a.get("start") == "limit"]
+    assert len(limit) == 1 and limit[0]["worst_residual"] <= 1e-5
+    whole = kernel(human, y, "biharmonic", t=t, solver="clarabel")
+    assert whole.certificate.amplified
+    if unsquared:
+        assert k.solver == "local" and k.attempts[-1]["method"] == "unsquared"
+        assert np.abs(k.values - whole.values).max() <= 1e-6
+    else:
+        assert k.solver != "local" and "unsquared" not in [a.get("method") for a in k.attempts]
 
 
 @pytest.mark.parametrize("kind", ["prebiharmonic", "biharmonic"])
