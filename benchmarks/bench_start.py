@@ -18,7 +18,9 @@ start assumes a fixed ratio (:data:`msk.local.START_AREA`).
 
 Prints the medians per cell and writes ``benchmarks/out/bench_start_SWITCH_MESH.csv`` (per
 kernel: kind, scale, centre, variant, seconds, solver, stages, support vertices, support area over
-t, the largest difference to the baseline's kernel) and ``bench_start_SWITCH_MESH_summary.csv``
+t, the largest difference to the baseline's kernel, and ``objective_gap``, the kernel's
+objective ``f' L W^-1 L f`` over the baseline's, less 1: negative where it is the lower, as next to
+slivers, where an interior-point answer is the less exact) and ``bench_start_SWITCH_MESH_summary.csv``
 (medians per kind, scale and variant; the baseline's median over each variant's, and ``without``
 over ``with``). Run from the repository root (about 6 minutes on the human)::
 
@@ -85,6 +87,8 @@ def main() -> None:
                 t_max = msk.tmax(mesh, y, kind)
                 t = float(scale) * t_max
                 problem = qp.kernel_problem(mesh, y, kind, t, "nonneg")
+                def objective(f, L=problem.L, w=problem.w):
+                    return float((L @ f) @ ((L @ f) / w))
                 begin = time.perf_counter()
                 reference = qp.solve(problem, "clarabel-faer").f
                 cell = {"kind": kind, "scale": str(scale), "centre": y}
@@ -100,7 +104,8 @@ def main() -> None:
                     rows.append(cell | {"variant": variant, "solver": K.solver, "seconds": seconds,
                                         "stages": stages(K), "support_vertices": int(support.sum()),
                                         "support_area_over_t": float(w[support].sum()) / t,
-                                        "max_abs_diff": float(np.abs(K.values - reference).max())})
+                                        "max_abs_diff": float(np.abs(K.values - reference).max()),
+                                    "objective_gap": objective(K.values) / objective(reference) - 1})
                 setattr(local, switch, True)
                 print(pd.DataFrame(rows[-3:]).drop(columns=["stages"]).to_string(
                     index=False, float_format="%.3g", header=False), flush=True)
