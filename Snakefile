@@ -1,8 +1,8 @@
 # The msk reproduction workflow: meshes -> kernels -> tables and figures -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml | config/paper.yaml]
 import glob
-import re
 import os
+import re
 
 from snakemake.utils import min_version, validate
 

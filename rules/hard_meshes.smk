@@ -1,5 +1,6 @@
 # Hard meshes (issue "real meshes with slivers"): needles, caps, tiny vertex areas, a decimated
-# bunny, boundaries, the subdivided human; every method of msk on each, one job per mesh, then one table.
+# bunny, boundaries, the subdivided human; every method of msk on each: one job per mesh, then one
+# table.
 
 HARD = config["hard_meshes"]
 # what a mesh's job reads of the config (not the list of meshes: adding one leaves the others be)
