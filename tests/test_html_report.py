@@ -67,7 +67,8 @@ def _timings():
     rows = []
     for n in (1000, 2000):
         mesh = {"shape": "bunny", "target_vertices": n, "mesh": f"bunny{n}", "vertices": n,
-                "stiffness": 1.0, "status": "ok", "seconds": 1.0, "cpu_seconds": 1.0, "cap_seconds": 4.0}
+                "stiffness": 1.0, "centre": 0, "status": "ok", "seconds": 1.0, "cpu_seconds": 1.0,
+                "cap_seconds": 4.0}
         rows.append(mesh | {"family": "B", "method": "tmax", "scale": np.nan})
         rows += [mesh | {"family": f, "method": m, "scale": s} for f in ("B", "P")
                  for m in ("auto", "clarabel") for s in (0.25, 0.00390625)]

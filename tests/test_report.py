@@ -215,7 +215,7 @@ def timings(power=1.2, heat_as_paper=True, cap=4.0, load=1.0):
     rows = []
     for shape, n in (("bunny", 1000), ("bunny", 2000), ("bunny", 4000), ("cow", 1600)):
         mesh = {"shape": shape, "target_vertices": n, "mesh": f"{shape}{n}", "vertices": n,
-                "stiffness": 1.0}
+                "stiffness": 1.0, "centre": 0}
         rows.append(mesh | {"family": "B", "method": "tmax", "scale": np.nan, "seconds": 0.01,
                             "cpu_seconds": np.nan, "status": "ok"})
         for family in ("B", "P"):

@@ -91,14 +91,27 @@ def test_the_pooled_interval_draws_the_meshes_and_the_calls_of_each_cell():
     low, high = table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)
     assert low < 1.5 < high and low < slope < high
     assert (low, high) == table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)    # seeded
-    # three calls a cell at 8000 vertices, one 3x slower: the medians (and the slope) are the
-    # power's, the draws that take the slow call twice are not
+    # three centres a cell at 8000 vertices, one 3x slower: the medians (and the slope) are the
+    # power's, the draws that take the slow centre twice are not
     table = timings(power(1.5))
     big = table[whole_mesh(table) & (table.vertices == 8000)]
-    slow = big.assign(repeat=2, seconds=3 * big.seconds, cpu_seconds=3 * big.cpu_seconds)
-    table = pd.concat([table, big.assign(repeat=1), slow], ignore_index=True)
+    slow = big.assign(centre=2, seconds=3 * big.seconds, cpu_seconds=3 * big.cpu_seconds)
+    table = pd.concat([table, big.assign(centre=1), slow], ignore_index=True)
     low, high = table1.pooled_interval(table, "bunny", table1.WHOLE_MESH)
     assert low == pytest.approx(1.5, abs=1e-9) and high > 1.6
+
+
+def test_a_cells_median_is_over_centres_of_each_centres_median_over_its_repeats():
+    # centre 0 repeated three times at 0.1 s (and 0.4 s wall), centres 1 and 2 timed once at 1
+    # and 2 s: pooled, the median would be 0.1 s; over the centres' medians it is 1 s
+    table = timings(lambda *_: 1.0, sizes=[2000])
+    one = table[(table.family == "B") & (table.method == "auto") & (table.scale == 0.25)]
+    fast = [one.assign(repeat=r, seconds=0.4, cpu_seconds=0.1) for r in range(3)]
+    table = pd.concat([table.drop(one.index), *fast, one.assign(centre=1),
+                       one.assign(centre=2, seconds=2.0, cpu_seconds=2.0)], ignore_index=True)
+    cell = table1.cells(table).set_index(["family", "method", "scale"]).loc[("B", "auto", 0.25)]
+    assert cell.median_seconds == pytest.approx(1.0) and cell.median_wall_seconds == pytest.approx(1.0)
+    assert cell.calls == 5 and not cell.capped
 
 
 def test_the_papers_row_of_a_mesh_is_within_ten_percent():

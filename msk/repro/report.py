@@ -223,7 +223,7 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
     # "about linear": the slope of the whole-mesh QP (the paper's method), pooled over B, P and
     # every scale (steadier than one series on a shared machine). The paper's own table gives
     # 1.27; up to 1.5 is linear up to the log factors of sparse factorisations (quadratic: 2).
-    # Judged by its 95 % bootstrap interval over the meshes and each cell's calls (two default
+    # Judged by its 95 % bootstrap interval over the meshes and each cell's centres (two default
     # runs measured 1.47 and 1.71): inside 1.5 linear, above it not, across it (or no interval:
     # fewer than 3 meshes) inconclusive
     low, high = table1.pooled_interval(timings, first, table1.WHOLE_MESH)

@@ -28,7 +28,7 @@ figure beside them; then the speed-up of ``auto`` over the whole-mesh QP), ``tab
 ``.md`` (least-squares slope of log seconds against log |V| over the first shape's meshes, ours
 and the paper's; per method and scale, of the maximum over the scales, and pooled over kinds and
 scales) and the plot ``table1_loglog.png``. Claim C11 is judged by :func:`pooled_interval`, a bootstrap
-interval of the pooled slope over the meshes and the calls of each cell.
+interval of the pooled slope over the meshes and the centres of each cell.
 """
 
 from __future__ import annotations
@@ -212,16 +212,31 @@ def fraction(scale: float) -> str:
     return f"1/{round(1 / scale)}"
 
 
+CELL = ["shape", "target_vertices", "mesh", "vertices", "family", "method", "scale"]
+
+
+def per_centre(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per (cell, centre) of the finished calls of ``table`` (table1.csv, ``tmax`` rows
+    left out): the median over the centre's repeats of its CPU seconds (``cpu_seconds``) and
+    wall seconds (``seconds``). A cell's median is over these, so that a centre fast enough to be
+    repeated weighs as much as one timed once."""
+    timed = table[(table.method != "tmax") & table.cpu_seconds.notna()]
+    return timed.groupby(CELL + ["centre"])[["cpu_seconds", "seconds"]].median().reset_index()
+
+
 def cells(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per (shape, mesh, family, method, scale): median CPU seconds of the finished calls
-    (and wall seconds) and whether any call was over the cap (or skipped after one)."""
+    """One row per (shape, mesh, family, method, scale): the median over centres of each centre's
+    median CPU seconds of its finished calls (:func:`per_centre`; and wall seconds), the calls
+    finished, and whether any call was over the cap (or skipped after one)."""
     timed = table[table.method != "tmax"]
-    keys = ["shape", "target_vertices", "mesh", "vertices", "family", "method", "scale"]
-    return timed.groupby(keys).agg(
-        median_seconds=("cpu_seconds", "median"), median_wall_seconds=("seconds", "median"),
-        calls=("seconds", "count"),
+    status = timed.groupby(CELL).agg(
+        calls=("cpu_seconds", "count"),
         capped=("status", lambda s: bool(s.isin(["over cap", "skipped"]).any())),
-        failed=("status", lambda s: int((s == "failed").sum()))).reset_index()
+        failed=("status", lambda s: int((s == "failed").sum())))
+    medians = per_centre(table).groupby(CELL).agg(median_seconds=("cpu_seconds", "median"),
+                                                  median_wall_seconds=("seconds", "median"))
+    return status.join(medians).reset_index()[CELL + ["median_seconds", "median_wall_seconds",
+                                                      "calls", "capped", "failed"]]
 
 
 def paper_row(vertices: int) -> int | None:
@@ -377,14 +392,14 @@ def pooled_interval(table: pd.DataFrame, shape: str, methods, *, level: float = 
 
     Each draw takes the meshes with replacement (a mesh's calls share its shape and the machine's
     load while it was timed: the mesh is what varies between runs) and, in each of its cells, the
-    finished calls (repeats and centres) with replacement, their median; its slope is
+    centres' medians (:func:`per_centre`) with replacement, their median; its slope is
     :func:`within_slope` over the series. Draws of one distinct mesh have no slope and are left
     out. Returns the central ``level`` of the draws' slopes; NaN with fewer than 3 meshes.
     """
     cell = cells(table)
     keep = cell[(cell["shape"] == shape) & ~cell.capped & (cell.calls > 0) & (cell.family != "heat")
                 & cell.method.isin(methods)]
-    calls = table[table.cpu_seconds.notna()].groupby(["mesh", "family", "method", "scale"]).cpu_seconds
+    calls = per_centre(table).groupby(["mesh", "family", "method", "scale"]).cpu_seconds
     series = [{c.mesh: (c.vertices, calls.get_group((c.mesh, *key)).to_numpy()) for c in g.itertuples()}
               for key, g in keep.groupby(["family", "method", "scale"]) if len(g) >= 2]
     meshes = sorted(keep.mesh.unique())
@@ -466,13 +481,14 @@ def header(table: pd.DataFrame, cap: float) -> str:
     """The paragraph above Table 1: what the columns are, t_max's times and the meshes' stiffness."""
     t_max_seconds = table[table.method == "tmax"].groupby("mesh", sort=False).seconds.median()
     stiffness = table.groupby("mesh", sort=False).stiffness.first()
-    return ("Seconds per kernel column, median over centres and repeats (see table1.csv). Ours: this "
-            "machine, one process per mesh, one BLAS thread; CPU seconds of the call (its wall time "
-            "on an idle core; steadier than wall time on a shared machine; the wall time is in "
-            "table1.csv); `auto` is msk's local solver, `clarabel` "
-            "the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and Clarabel. `paper`: "
-            "Rustamov's Table 1, MATLAB + MOSEK on a 3.06 GHz laptop, single thread, 2011; its two "
-            "largest rows are other models (TOSCA cat0, michael0). Compare shapes and ratios, not "
+    return ("Seconds per kernel column: the median over centres of each centre's median over its "
+            "repeats (see table1.csv). Ours: this machine, one process per mesh, one BLAS thread; "
+            "CPU seconds of the call (its wall time on an idle core; steadier than wall time on a "
+            "shared machine; the wall time is in table1.csv); `auto` is msk's local solver, "
+            "`clarabel` the whole-mesh QP, `cvxpy` the paper's formulation through cvxpy and "
+            "Clarabel. `paper`: Rustamov's Table 1, MATLAB + MOSEK on a 3.06 GHz laptop, single "
+            "thread, 2011; its two largest rows are other models (TOSCA cat0, michael0). Compare "
+            "shapes and ratios, not "
             f"seconds. `>{cap:g}`: over the per-call cap of {cap:g} s of wall time (or not run after "
             "calls of the same method that were). B_t's t_max (one sparse factorisation) is timed apart: "
             + ", ".join(f"{m} {s:.2g} s" for m, s in t_max_seconds.items()) + ". The matrix "
