@@ -95,6 +95,9 @@ hard_meshes:
   solvers: [auto, clarabel, clarabel-faer, osqp, "cvxpy:CLARABEL", "cvxpy:OSQP", "cvxpy:SCS", "cvxpy:MOSEK"]
   whole_mesh_max_vertices: 1000
   heat_t: 0.01
+  # expm's cost grows with t ||W^-1 L||_1: where it ran (results/paper/hard_meshes.csv at 1666cc9)
+  # that was 9e4 to 2.4e5 (9 to 16 s); on the eight meshes over 60 s, 4.6e6 and more
+  expm_max_norm: 1.0e+6
   anchors: 4
   n_scales: 4
   cap_seconds: 10

@@ -311,11 +311,13 @@ properties:
       whole_mesh_max_vertices: {type: integer, minimum: 1,
                                 description: every solver but auto is skipped on larger meshes}
       heat_t: {type: number, exclusiveMinimum: 0, description: heat time on the unit-area mesh}
+      expm_max_norm: {type: number, exclusiveMinimum: 0,
+                      description: "the heat kernel by expm is skipped where t ||W^-1 L||_1 is above it"}
       anchors: {type: integer, minimum: 2, description: interpolation anchors (P_t at scale 1/anchors)}
       n_scales: {type: integer, minimum: 2, description: B_t descriptor scales of the correspondence}
       cap_seconds: {type: number, exclusiveMinimum: 0, description: per call}
-    required: [meshes, centres, scales, solvers, whole_mesh_max_vertices, heat_t, anchors, n_scales,
-               cap_seconds]
+    required: [meshes, centres, scales, solvers, whole_mesh_max_vertices, heat_t, expm_max_norm,
+               anchors, n_scales, cap_seconds]
     additionalProperties: false
   # --- graphs (rules/graphs.smk) ---
   graphs:

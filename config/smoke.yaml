@@ -81,6 +81,7 @@ hard_meshes:
   solvers: [auto, clarabel, "cvxpy:CLARABEL"]
   whole_mesh_max_vertices: 1000
   heat_t: 0.01
+  expm_max_norm: 1.0e+6
   anchors: 4
   n_scales: 3
   cap_seconds: 5

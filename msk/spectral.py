@@ -502,12 +502,18 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "auto",
     return tuple(kernels[i] for i in range(len(ts)))
 
 
+def expm_norm(domain, t: float) -> float:
+    """``t ||W^-1 L||_1`` (unit-area W): what the cost of ``method="expm"`` at time ``t`` grows
+    with (``scipy.sparse.linalg.expm_multiply`` takes steps in proportion to it)."""
+    L, w = _operators(domain)
+    return t * float((abs(L) @ (w.sum() / w)).max())       # L being symmetric
+
+
 def auto_heat_method(domain, t: float) -> str:
     """The method ``method="auto"`` takes at time ``t``: ``"expm"`` if
-    ``t ||W^-1 L||_1 <= 150 n^0.4`` (unit-area W; n vertices), else ``"rational"``."""
-    L, w = _operators(domain)
-    norm = float((abs(L) @ (w.sum() / w)).max())        # ||W^-1 L||_1, L being symmetric
-    return "expm" if t * norm <= _AUTO_EXPM_COEF * len(w) ** _AUTO_EXPM_POWER else "rational"
+    ``t ||W^-1 L||_1 <= 150 n^0.4`` (:func:`expm_norm`; n vertices), else ``"rational"``."""
+    n = len(np.asarray(domain.vertex_areas))
+    return "expm" if expm_norm(domain, t) <= _AUTO_EXPM_COEF * n ** _AUTO_EXPM_POWER else "rational"
 
 
 def _rational_heat(L: sp.csc_matrix, W: np.ndarray, y: int, t: float) -> np.ndarray:

@@ -12,6 +12,8 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 import msk
 from msk import kkt, qp
@@ -124,9 +126,19 @@ def test_the_meshes_tables_gathered_are_the_table_of_one_job(meshes, tmp_path):
     # rule hard_mesh writes a table per mesh and rule hard_meshes gathers them: the CSV must have
     # the bytes of the meshes' tables concatenated in one job (floats to the last bit)
     cfg = {"centres": ["stiffest"], "scales": [0.25], "solvers": ["auto", "cvxpy:MOSEK"],
-           "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "anchors": 3, "n_scales": 2,
-           "cap_seconds": 3}
-    tables = [hm.method_table(meshes[name], cfg) for name in ("sphere3-cap", "sphere3-tiny-area")]
+           "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "expm_max_norm": 1e6, "anchors": 3,
+           "n_scales": 2, "cap_seconds": 3}
+    names = ("sphere3-cap", "sphere3-tiny-area")
+    tables = [hm.method_table(meshes[name], cfg) for name in names]
+    # t ||W^-1 L||_1 (1.7e7 and 3.5e9 here, a second computation of the norm) is over expm_max_norm:
+    # expm is skipped, saying so
+    for name, table in zip(names, tables, strict=True):
+        mesh = meshes[name]
+        A = sp.diags(np.sum(mesh.vertex_areas) / np.asarray(mesh.vertex_areas)) @ mesh.laplacian
+        norm = 0.01 * spla.norm(A, 1)
+        assert norm > 1e7
+        expm = table[(table.method == "heat") & (table.solver == "expm")].status.item()
+        assert expm == f"skipped: t ||W^-1 L||_1 = {norm:.2g} over expm_max_norm 1e+06"
     paths = [tmp_path / f"{k}.csv" for k in range(2)]
     for table, path in zip(tables, paths, strict=True):
         table.to_csv(path, index=False)
@@ -137,8 +149,8 @@ def test_the_meshes_tables_gathered_are_the_table_of_one_job(meshes, tmp_path):
 
 def test_method_table_has_a_row_per_call_and_an_honest_status(meshes):
     cfg = {"centres": ["stiffest"], "scales": [0.25], "solvers": ["auto", "clarabel", "cvxpy:MOSEK"],
-           "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "anchors": 3, "n_scales": 2,
-           "cap_seconds": 3}
+           "whole_mesh_max_vertices": 1000, "heat_t": 0.01, "expm_max_norm": 1e12, "anchors": 3,
+           "n_scales": 2, "cap_seconds": 3}
     table = hm.method_table(meshes["sphere3-tiny-area"], cfg)
     assert list(table.columns) == hm.COLUMNS
     assert (table.mesh == "sphere3-tiny-area").all() and (table.y == 0).all()

@@ -48,7 +48,7 @@ from msk.kernel import kernel, tmax
 from msk.mesh import Mesh
 from msk.repro.timing import timed_call
 from msk.repro.workflow import pipe_table, start_log, write_table
-from msk.spectral import HEAT_METHODS, global_biharmonic_kernel, heat_kernel
+from msk.spectral import HEAT_METHODS, expm_norm, global_biharmonic_kernel, heat_kernel
 
 log = logging.getLogger(__name__)
 
@@ -267,8 +267,9 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
         The config's ``hard_meshes``: ``centres`` (vertex ids or "stiffest"), ``scales`` (t /
         t_max), ``solvers`` ("auto" and names of :data:`msk.qp.SOLVERS`), ``whole_mesh_max_vertices``
         (the whole-mesh solvers are skipped above it), ``heat_t`` (one time on the unit-area
-        mesh), ``anchors`` (interpolation), ``n_scales`` (correspondence descriptors),
-        ``cap_seconds``.
+        mesh), ``expm_max_norm`` (the heat kernel by ``expm`` is skipped where ``t ||W^-1 L||_1``,
+        :func:`msk.spectral.expm_norm`, is above it: its cost grows in proportion), ``anchors``
+        (interpolation), ``n_scales`` (correspondence descriptors), ``cap_seconds``.
 
     Returns
     -------
@@ -280,9 +281,10 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     farthest from it, B_t descriptors). status is "ok", "SolverError: ..." (msk's), "error:
     ..." (any other exception, named with its module if not msk's or a builtin), "over cap" or
     "skipped: ..." (a solver not usable here; a whole-mesh solver above the size, or after it went
-    over the cap for the same kind on this mesh); kkt_worst and accuracy (``Certificate.accuracy``)
-    for kernels; attempts the solves tried (a SolverError's message lists
-    them); warnings the number caught and the first; seconds the call's wall time in its child.
+    over the cap for the same kind on this mesh; expm above ``expm_max_norm``); kkt_worst and
+    accuracy (``Certificate.accuracy``) for kernels; attempts the solves tried (a SolverError's
+    message lists them); warnings the number caught and the first; seconds the call's wall time in
+    its child.
     """
     mesh.laplacian, mesh.vertex_areas, mesh.adjacency, mesh.edges  # noqa: B018  (shared by children)
     cap = float(cfg["cap_seconds"])
@@ -343,7 +345,14 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
                             f"t_max {G.t_max:.6g}"}
         run({"y": y, "method": "global_biharmonic", "kind": "G", "solver": "-"}, global_g)
 
+        norm = expm_norm(mesh, cfg["heat_t"])
         for method in HEAT_METHODS:
+            if method == "expm" and norm > cfg["expm_max_norm"]:
+                rows.append(common | {"y": y, "method": "heat", "kind": "heat", "scale": cfg["heat_t"],
+                                      "solver": method, "status": f"skipped: t ||W^-1 L||_1 = "
+                                      f"{norm:.2g} over expm_max_norm {cfg['expm_max_norm']:g}"})
+                continue
+
             def heat(y=y, method=method):
                 h = heat_kernel(mesh, y, cfg["heat_t"], method=method)
                 finite = bool(np.all(np.isfinite(h.values)))
