@@ -245,7 +245,8 @@ def test_c11_linear_time_and_the_papers_heat_pattern():
     found = report.c11(*table1_inputs())
     assert verdict(found) == REPRODUCED
     assert "whole-mesh QP (Clarabel) B 1.20, P 1.20" in found[1]
-    assert "whole-mesh QP 1.20 (95% interval 1.20 to 1.20, bootstrap over the meshes and calls" in found[1]
+    assert ("whole-mesh QP 1.20 (95% interval 1.20 to 1.20, bootstrap over the meshes and the centres of "
+            "each cell") in found[1]
     assert "expm 10x slower at t = 0.25 than at t = 0.00390625 (1000 vertices)" in found[1]
     assert "3 s on cow (1600 vertices), " in found[1]
 
