@@ -254,9 +254,9 @@ def c11(timings: pd.DataFrame, slopes: pd.DataFrame) -> Found:
             f"{pool.slope['whole-mesh QP']:.2f} (95% interval {low:.2f} to {high:.2f}, bootstrap over "
             f"the meshes and the centres of each cell; linear: at most 1.5), auto "
             f"{pool.slope['auto']:.2f}, paper {pool.paper_slope['whole-mesh QP']:.2f}. Heat: expm "
-            f"{expm_bound}{expm:.3g}x slower at t = {ts[-1]:g} than at t = {ts[0]:g} ({expm_n} vertices), spectral sum "
-            f"{spectral_bound}{spectral:.3g}x slower at t = {ts[0]:g} than at {ts[-1]:g} "
-            f"({spectral_n} vertices). "
+            f"{expm_bound}{expm:.3g}x slower at t = {ts[-1]:g} than at t = {ts[0]:g} ({expm_n} "
+            f"vertices), spectral sum {spectral_bound}{spectral:.3g}x slower at t = {ts[0]:g} than "
+            f"at {ts[-1]:g} ({spectral_n} vertices). "
             + ("As in the paper's table: expm slows at LARGE t, the spectral sum at small t"
                if heat_as_paper else "The paper's heat pattern (expm slow at large t, spectral at "
                "small t) is not seen"))
