@@ -226,11 +226,9 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
                                 "coarse" if predicted else "warm" if start is not None else "rings")
     coarse = (from_coarse(mesh, problem) if RETRY_FROM_COARSE and not predicted
               and (cert is None or not cert.passed) else None)
-    missed = None       # the region and last support of a start the retry replaced
     if coarse is not None:
         # the rings (or a warm start) missed the support: once more from the coarse kernel, and
         # the stages below go on as from a coarse start
-        missed = region | last
         region, predicted = coarse[0], True
         f, last, cert = _from_start(problem, *coarse, True, factor, attempts, "coarse")
     method = "active-set"
@@ -258,15 +256,7 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     elif cert is None or not cert.passed:
         method = "working-set"
         wider = predicted_region(mesh, problem) if predicted else None
-        around = region | last if wider is None else wider
-        # where the retry failed too, around both starts unless that part is over LARGE (the cow
-        # with a cap, B_t at t_max/16, vertex 1000: the coarse prediction misses part of the
-        # support, the rings' region holds it; on the 13K human, B_t at t_max/16, vertex 11380,
-        # both make a part over LARGE, the coarse prediction's alone certifies)
-        if missed is not None and (len(mesh.ring(np.flatnonzero(around | missed), 2))
-                                   <= LARGE * problem.n):
-            around = around | missed
-        f, cert, info = working_set(mesh, problem, around)
+        f, cert, info = working_set(mesh, problem, region | last if wider is None else wider)
         attempts.append(info | {"worst_residual": cert.worst if cert else np.inf})
     if cert is None or not cert.passed:
         f, cert, method = None, None, "none"

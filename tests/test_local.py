@@ -244,24 +244,6 @@ def test_where_the_rings_miss_the_support_the_coarse_kernel_starts_again(human, 
         assert starts == ["rings"] and k.solver != "local"
 
 
-def test_where_the_retry_fails_too_the_working_set_starts_around_both_starts():
-    """On the cow with a cap (a vertex 1e-6 of a face's height off an edge), B_t at t_max/16 at
-    vertex 1000: the active set fails from the rings and again from the coarse kernel. The working
-    set around the coarse prediction alone fails the certificate; around both starts it gives
-    the whole-mesh kernel."""
-    mesh = hard_meshes.build("cow-cap")
-    y, t = 1000, tmax(mesh, 1000, "biharmonic") / 16
-    k = kernel(mesh, y, "biharmonic", t=t)
-    starts = [a.get("start") for a in k.attempts if a.get("method") == "active-set"]
-    assert starts == ["rings", "coarse"] and all(a["worst_residual"] == np.inf for a in k.attempts[:2])
-    assert k.solver == "local" and k.attempts[-1]["method"] == "working-set"
-    problem = _problem(mesh, y, "biharmonic", "exact", 1 / 16)
-    reference = qp.solve(problem, "cvxpy:CLARABEL", tight=True).f
-    assert np.abs(k.values - reference).max() <= 1e-6
-    _, alone, _ = local.working_set(mesh, problem, local.predicted_region(mesh, problem))
-    assert alone is None or not alone.passed
-
-
 @pytest.mark.parametrize("unsquared", [True, False])
 def test_an_amplified_pass_is_solved_again_unsquared(human, monkeypatch, unsquared):
     """On the 13K human (stiffness 3.2K per vertex) B_t at 0.9 t_max at vertex 11381 covers the
