@@ -1,9 +1,8 @@
 # Paper-scale run (make paper): the kernel figures as in config.yaml; Table 1 up to 53K vertices and the
 # human at 53K, the 50K-to-5K decimation sweep, and issue 4's solver benchmark on the 28K bunny. Its
 # outputs go to results/paper/ and paper_figures/paper/ (its own provenance and report), beside the
-# default run's. Not in it, to keep it within 2 hours on 2 cores: the correspondence on the full 13K
-# human (set applications.correspondence.human_edge: null; B_t descriptors on 6 meshes of 13K
-# vertices; the default's remeshed human is used).
+# default run's. The correspondence runs on the full 13K human and its five poses (config.yaml remeshes
+# them to about 3,000 vertices).
 results: results/paper
 figures: paper_figures/paper
 work: work/paper
@@ -56,7 +55,7 @@ applications:
     fixed_scale: 0.4
     figure: {mesh: cow, values: [1.0, -1.0, 1.0, -1.0, 0.5], sphere_anchors: 40}
   correspondence:
-    human_edge: 0.0198              # as config.yaml: the human remeshed to about 3,000 vertices
+    human_edge: null                # the full 13K human and poses
     poses: [1, 2, 3, 4, 5]
     second: {mesh: cow, angle_deg: 20}
     landmarks: [2, 3, 5]

@@ -19,7 +19,7 @@ from msk.pointcloud import PointCloud, read_points, sample_surface
 from msk.quality import MeshQuality, quality
 from msk.render import render
 from msk.shapes import Path1D, patch, sphere, torus
-from msk.spectral import biharmonic_distance, global_biharmonic_kernel, heat_kernel
+from msk.spectral import biharmonic_distance, global_biharmonic_kernel, heat_kernel, heat_kernels
 
 __version__ = "0.1.0"
 
@@ -27,8 +27,8 @@ __all__ = [
     "DATASETS", "LAPLACIANS", "DatasetError", "Graph", "Kernel", "KernelError", "Mesh", "MeshError",
     "MeshQuality", "Path1D", "PointCloud", "SolverError", "biharmonic_distance", "biharmonic_kernel",
     "correspondence", "cotan_laplacian", "descriptors", "evaluate", "face_areas", "farthest_points",
-    "global_biharmonic_kernel", "heat_kernel", "interpolate", "intrinsic_delaunay_laplacian", "kernel",
-    "kernels", "load_domain", "load_mesh", "patch", "prebiharmonic_kernel", "quality", "read_mesh",
+    "global_biharmonic_kernel", "heat_kernel", "heat_kernels", "interpolate", "intrinsic_delaunay_laplacian",
+    "kernel", "kernels", "load_domain", "load_mesh", "patch", "prebiharmonic_kernel", "quality", "read_mesh",
     "read_points", "render", "sample_surface", "separation", "sphere", "tmax", "torus", "vertex_areas",
     "write_ply", "write_values",
 ]

@@ -21,7 +21,7 @@ from msk.checks import check_vertices
 from msk.errors import KernelError
 from msk.geodesic import pair_distances
 from msk.kernel import kernels, tmax, tmin
-from msk.spectral import global_biharmonic_kernel, heat_kernel_family
+from msk.spectral import global_biharmonic_kernel, heat_kernels
 
 DESCRIPTORS = ("biharmonic", "heat", "global-biharmonic")
 # whether a descriptor's columns are divided by their area-weighted RMS (by rule app_correspondence's error)
@@ -65,10 +65,12 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
         coarse mesh the smallest budgets can fall below ``tmin(z) = 2 w_z`` (the smallest
         feasible), so every scale is raised to at least ``MIN_BUDGET_FACTOR tmin(z) / t_max(z)``
         (the largest over the landmarks), where B_t is a spike at z either way. ``H_t(x, z)``
-        of the unit-area mesh by the spectral method, eigenpairs computed once per mesh: t =
-        0.001 needs about 1,100 of them whatever the mesh size, 4 minutes by eigsh on 3,000
-        vertices, so meshes of at most ``msk.spectral.DENSE_EIGEN_MAX_VERTICES`` (3,000) vertices
-        take all n pairs by the dense solver instead (18 to 50 s at 3,000). ``G(x, z) / G(z, z)``.
+        of the unit-area mesh by :func:`msk.heat_kernels` with ``method="rational"`` (exact to
+        2.6e-14 of the exponential; eight complex sparse LUs per time, shared by the landmarks).
+        At 5 landmarks the spectral sum, which needs about 1,100 eigenpairs at t = 0.001, took
+        249 s of CPU on the 13K human against 8.6 s, and 9.1 s against 1.7 s on the 2.9K cow
+        (``benchmarks/bench_heat.py --descriptors``); expm is out of reach on the stiff human.
+        ``G(x, z) / G(z, z)``.
     n_scales : int
         Scales per landmark (not used by "global-biharmonic", which has one).
     normalise : bool, optional
@@ -99,8 +101,9 @@ def descriptors(mesh, landmarks, *, kind: str = "biharmonic", n_scales: int = 20
     if kind == "global-biharmonic":
         D = np.column_stack([global_biharmonic_kernel(mesh, z).limit for z in landmarks])
     elif kind == "heat":
-        D = np.column_stack([h.values for z in landmarks
-                             for h in heat_kernel_family(mesh, z, times, method="spectral")])
+        D = np.column_stack([h.values for family in heat_kernels(mesh, landmarks, times,
+                                                                 method="rational")
+                             for h in family])
     else:
         lowest = max(MIN_BUDGET_FACTOR * tmin(mesh, z, kind) / tmax(mesh, z, kind)
                      for z in landmarks)

@@ -460,10 +460,41 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "auto",
     tuple of HeatKernel
         One per time, in the order of ``ts``.
     """
+    return heat_kernels(domain, [y], ts, method=method, tol=tol)[0]
+
+
+def heat_kernels(domain, ys, ts, *, method: str = "auto",
+                 tol: float = 1e-6) -> list[tuple[HeatKernel, ...]]:
+    """Columns ``H_t(., y)`` for many centres and times: :func:`heat_kernel_family` for every
+    centre at once, each time's work shared by the centres (``"rational"``: one set of sparse LUs
+    per time, solved for all the centres; ``"expm"``: the steps applied to all the columns;
+    ``"spectral"``: one set of eigenpairs).
+
+    Parameters
+    ----------
+    ys : array_like, (k,) int
+        Centre vertices.
+    ts : array_like, (m,)
+        Times on the unit-area domain, each ``> 0``, in any order.
+
+    Returns
+    -------
+    list of tuple of HeatKernel
+        ``result[i][j]`` is ``H_{ts[j]}(., ys[i])``; ``seconds`` counts from the start of the call.
+
+    Examples
+    --------
+    >>> import msk
+    >>> Hs = msk.heat_kernels(msk.patch(11), [0, 60], [0.01, 0.1])
+    >>> [[(h.y, h.t, h.method) for h in row] for row in Hs]
+    [[(0, 0.01, 'expm'), (0, 0.1, 'expm')], [(60, 0.01, 'expm'), (60, 0.1, 'expm')]]
+    >>> abs(float(Hs[0][1].values[60] - Hs[1][1].values[0])) < 1e-12     # H_t(x, y) = H_t(y, x)
+    True
+    """
     start = time.perf_counter()
     L, w = _operators(domain)
     n = len(w)
-    y = check_vertex(y, n)
+    ys = [check_vertex(y, n) for y in np.atleast_1d(ys).tolist()]
     ts = np.asarray(ts, dtype=np.float64)
     if ts.ndim != 1 or len(ts) == 0 or not np.all(np.isfinite(ts) & (ts > 0)):
         raise KernelError(f"t must be finite and in the range t > 0, got {ts.tolist()}")
@@ -473,33 +504,34 @@ def heat_kernel_family(domain, y: int, ts, *, method: str = "auto",
         raise KernelError(f"tol={tol!r} is out of range: the valid range is 0 < tol < 1")
     W = w / w.sum()
     used = [auto_heat_method(domain, t) if method == "auto" else method for t in ts]
-    kernels: dict[int, HeatKernel] = {}
+    kernels: dict[tuple[int, int], HeatKernel] = {}
 
-    def done(i, h, m=None, truncation=None):
-        kernels[i] = HeatKernel(values=_frozen(h), y=y, t=float(ts[i]), method=used[i],
-                                seconds=time.perf_counter() - start, n_eigenpairs=m,
-                                truncation=truncation, mass=float(W @ h))
+    def done(j, H, m=None, truncation=None):
+        for i, y in enumerate(ys):
+            kernels[i, j] = HeatKernel(values=_frozen(H[:, i]), y=y, t=float(ts[j]), method=used[j],
+                                       seconds=time.perf_counter() - start, n_eigenpairs=m,
+                                       truncation=truncation, mass=float(W @ H[:, i]))
 
     order = np.argsort(ts)
     if "expm" in used:
         A = (sp.diags(1.0 / W) @ L).tocsr()
-        h, t_prev = np.zeros(n), 0.0
-        h[y] = 1.0 / W[y]
-        for i in (i for i in order if used[i] == "expm"):
+        H, t_prev = np.zeros((n, len(ys))), 0.0
+        H[ys, np.arange(len(ys))] = 1.0 / W[ys]
+        for j in (j for j in order if used[j] == "expm"):
             with _seeded_global_random():
-                h = sla.expm_multiply(-(ts[i] - t_prev) * A, h)
-            t_prev = ts[i]
-            done(i, h)
-    for i in (i for i in order if used[i] == "rational"):
-        done(i, _rational_heat(L, W, y, ts[i]))
-    for i in (i for i in order if used[i] == "spectral"):
-        cut = -math.log(tol) / ts[i]
+                H = sla.expm_multiply(-(ts[j] - t_prev) * A, H)
+            t_prev = ts[j]
+            done(j, H)
+    for j in (j for j in order if used[j] == "rational"):
+        done(j, _rational_heat(L, W, ys, ts[j]))
+    for j in (j for j in order if used[j] == "spectral"):
+        cut = -math.log(tol) / ts[j]
         # the eigenpairs a single call at this t would use (the same bytes as it)
         lam, phi = _eigenpairs_for(domain, n, cut)
         m = min(len(lam), int(np.searchsorted(lam, cut, side="right")) + 1)
-        h = phi[:, :m] @ (np.exp(-ts[i] * lam[:m]) * phi[y, :m])
-        done(i, h, m, 0.0 if m == n else float(np.exp(-ts[i] * lam[m - 1])))
-    return tuple(kernels[i] for i in range(len(ts)))
+        H = phi[:, :m] @ (np.exp(-ts[j] * lam[:m])[:, None] * phi[ys, :m].T)
+        done(j, H, m, 0.0 if m == n else float(np.exp(-ts[j] * lam[m - 1])))
+    return [tuple(kernels[i, j] for j in range(len(ts))) for i in range(len(ys))]
 
 
 def expm_norm(domain, t: float) -> float:
@@ -516,9 +548,9 @@ def auto_heat_method(domain, t: float) -> str:
     return "expm" if expm_norm(domain, t) <= _AUTO_EXPM_COEF * n ** _AUTO_EXPM_POWER else "rational"
 
 
-def _rational_heat(L: sp.csc_matrix, W: np.ndarray, y: int, t: float) -> np.ndarray:
-    """(n,) ``exp(-t W^-1 L) e_y / W_y`` by the rational approximant (W unit-area):
-    ``-2 Re sum_j alpha_j x_j`` with ``(t L + theta_j W) x_j = e_y``, since
+def _rational_heat(L: sp.csc_matrix, W: np.ndarray, ys: list, t: float) -> np.ndarray:
+    """(n, k) ``exp(-t W^-1 L) e_y / W_y`` for each ``y`` of ``ys`` by the rational approximant (W
+    unit-area): ``-2 Re sum_j alpha_j X_j`` with ``(t L + theta_j W) X_j = [e_y ...]``, since
     ``(t W^-1 L + theta I)^-1 = (t L + theta W)^-1 W`` and ``W e_y / W_y = e_y``.
 
     Each solve is refined with residuals whose ``L x`` is :func:`_edge_laplacian`'s: by LU alone,
@@ -529,19 +561,19 @@ def _rational_heat(L: sp.csc_matrix, W: np.ndarray, y: int, t: float) -> np.ndar
 
     lap = _edge_laplacian(L)
     Wd = sp.diags(W)
-    b = np.zeros(len(W), dtype=np.complex128)
-    b[y] = 1.0
-    h = np.zeros(len(W))
+    B = np.zeros((len(W), len(ys)), dtype=np.complex128)
+    B[ys, np.arange(len(ys))] = 1.0
+    H = np.zeros(B.shape)
     # SuperLU's BLAS calls are small: with two OpenBLAS threads on a busy 2-core machine its
     # factorisations took 3 to 70 times as long as with one (icospheres of 2.5K and 10K vertices)
     with threadpool_limits(1, user_api="blas"):
         for alpha, theta in zip(_CF_RESIDUES, _CF_POLES):
             lu = sla.splu((t * L + theta * Wd).tocsc())
-            x = lu.solve(b)
+            X = lu.solve(B)
             for _ in range(_REFINEMENTS):
-                x += lu.solve(b - t * lap(x) - theta * (W * x))
-            h -= 2 * (alpha * x).real
-    return h
+                X += lu.solve(B - t * lap(X) - theta * (W[:, None] * X))
+            H -= 2 * (alpha * X).real
+    return H
 
 
 def _edge_laplacian(L: sp.csc_matrix):

@@ -218,18 +218,17 @@ def test_normalised_columns_have_unit_area_rms():
 
 
 def test_heat_descriptors_match_the_matrix_exponential():
-    """Heat descriptors (spectral sum, eigenpairs by the dense route) against a second method,
-    expm_multiply of the unit-area operator. The sum drops the terms with exp(-t lambda) < 1e-6,
-    so the two agree to a few 1e-6 of the column's maximum (measured: 1.2e-6 absolute, 4e-6
-    relative to the max)."""
+    """Heat descriptors (the rational approximant, LUs shared by the landmarks) against a second
+    method, expm_multiply of the unit-area operator, one landmark at a time: both are exact to
+    rounding, so they agree to 1e-11 of the column's maximum."""
     from msk.spectral import heat_kernel
 
     mesh = msk.sphere(2)
-    D = descriptors(mesh, [5, 77], kind="heat", n_scales=3)
+    D = descriptors(mesh, [5, 77], kind="heat", n_scales=3, normalise=False)
     for i, z in enumerate([5, 77]):
         for j, t in enumerate(descriptor_times("heat", 3)):
-            np.testing.assert_allclose(D[:, 3 * i + j], heat_kernel(mesh, z, t).values,
-                                       rtol=0, atol=2e-5 * D[:, 3 * i + j].max())
+            np.testing.assert_allclose(D[:, 3 * i + j], heat_kernel(mesh, z, t, method="expm").values,
+                                       rtol=0, atol=1e-11 * D[:, 3 * i + j].max())
 
 
 def test_package_exports_the_applications():

@@ -20,6 +20,7 @@ from msk.spectral import (
     global_biharmonic_kernel,
     heat_kernel,
     heat_kernel_family,
+    heat_kernels,
     laplace_eigenpairs,
 )
 
@@ -237,6 +238,28 @@ def test_rational_matches_expm_on_clean_meshes(mesh):
         b = heat_kernel(m, 5, t, method="rational").values
         assert np.abs(b - a).max() < 1e-11 * a.max()
         assert relerr(b, a) < 1e-12
+
+
+@pytest.mark.parametrize("method", ["expm", "rational", "spectral"])
+def test_heat_kernels_of_many_centres_match_each_centre_by_expm(method):
+    """Many centres at once (one set of LUs, eigenpairs or exponential steps for all) against each
+    centre alone by expm_multiply: within 1e-11 of the largest value for expm and rational, within
+    the truncation (tol 1e-6) for spectral; and H_t(x, y) = H_t(y, x) between the centres."""
+    m = bumpy_sphere()
+    ys, ts = [0, 9, 77, 9], [0.5, 0.01, 0.05]
+    many = heat_kernels(m, ys, ts, method=method)
+    assert [[(k.y, k.t, k.method) for k in row] for row in many] == \
+        [[(y, t, method) for t in ts] for y in ys]
+    for y, row in zip(ys, many):
+        for k in row:
+            alone = heat_kernel(m, y, k.t, method="expm").values
+            tol = 1e-11 if method != "spectral" else 1e-5
+            assert np.abs(k.values - alone).max() < tol * alone.max()
+    for a, b in ((0, 1), (1, 2), (0, 2)):
+        for j in range(len(ts)):
+            assert many[a][j].values[ys[b]] == pytest.approx(many[b][j].values[ys[a]], rel=1e-9)
+    with pytest.raises(KernelError, match="vertex"):
+        heat_kernels(m, [0, m.n_vertices], ts)
 
 
 @pytest.fixture(scope="module")
