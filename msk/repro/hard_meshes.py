@@ -292,6 +292,7 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
     unavailable = {s: solver_available(s) for s in cfg["solvers"]}
     over_cap = {}   # (kind, whole-mesh solver) -> the scale at which it went over the cap
     rows = []
+    norm = expm_norm(mesh, cfg["heat_t"])      # of the heat kernel by expm, at every centre
 
     def run(base: dict, fn: Callable[[], dict]) -> dict:
         seconds, info = timed_call(_caught(fn), cap)
@@ -345,7 +346,6 @@ def method_table(mesh: Mesh, cfg: dict) -> pd.DataFrame:
                             f"t_max {G.t_max:.6g}"}
         run({"y": y, "method": "global_biharmonic", "kind": "G", "solver": "-"}, global_g)
 
-        norm = expm_norm(mesh, cfg["heat_t"])
         for method in HEAT_METHODS:
             if method == "expm" and norm > cfg["expm_max_norm"]:
                 rows.append(common | {"y": y, "method": "heat", "kind": "heat", "scale": cfg["heat_t"],
