@@ -7,7 +7,9 @@ The stage (``--switch``) is one of the switches of :mod:`msk.local`:
   the whole-mesh fallback;
 - ``unsquared`` (:data:`msk.local.UNSQUARED`): an active-set answer that passes only in units of
   its amplification is solved again on its pattern without squaring the Laplacian, before the
-  working set's tight interior-point solve and the whole-mesh fallback.
+  working set's tight interior-point solve and the whole-mesh fallback;
+- ``extrapolated`` (:data:`msk.local.EXTRAPOLATED`): along the scales of one centre, B_t is first
+  tried from the line through the two scales before it, its unsure vertices settled.
 
 On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh corpus), at
 five centres drawn by ``np.random.default_rng(0)`` (or ``--centres``), P_t and B_t at t_max/256,
@@ -29,6 +31,17 @@ over ``with``). Run from the repository root (about 6 minutes on the human)::
 
 (``--size N``: the mesh brought to about N vertices as Table 1 does, :func:`msk.repro.timing.resized`;
 the files are then named ``MESH_N``.)
+
+With ``--family N``, each centre's family of N scales (t / t_max linear in [0.001, 1], as
+``benchmarks/bench_solvers.py``'s) by :func:`msk.kernels` with the stage and without it, in turn
+first, against whole-mesh ``clarabel-faer`` at each of its scales below 1 (the reference) and at
+t_max/4 (the issue's yardstick: a family in at most twice that). Writes
+``bench_start_SWITCH_MESH_family.csv`` (per kernel: kind, centre, scale, variant, seconds, solver,
+stages, largest difference to the reference) and ``..._family_summary.csv`` (per kind, centre and
+variant: the family's wall seconds, over one clarabel-faer kernel at t_max/4, the sum of
+clarabel-faer over the scales, and the kernels that fell to a whole-mesh solver)::
+
+    .venv/bin/python benchmarks/bench_start.py --switch extrapolated --family 20 --kinds biharmonic
 """
 
 from __future__ import annotations
@@ -49,7 +62,7 @@ from msk.repro.timing import resized
 from msk.repro.workflow import write_table
 
 KINDS = ["prebiharmonic", "biharmonic"]
-SWITCHES = {"retry": "RETRY_FROM_COARSE", "unsquared": "UNSQUARED"}
+SWITCHES = {"retry": "RETRY_FROM_COARSE", "unsquared": "UNSQUARED", "extrapolated": "EXTRAPOLATED"}
 
 
 def stages(K: msk.Kernel) -> str:
@@ -71,6 +84,8 @@ def main() -> None:
     parser.add_argument("--scales", default="1/256,1/64,1/16,1/4", help="t over t_max, comma separated")
     parser.add_argument("--kinds", default=",".join(KINDS), help="comma separated (default: both)")
     parser.add_argument("--size", type=int, help="the mesh brought to about this many vertices, as Table 1's")
+    parser.add_argument("--family", type=int, metavar="N",
+                        help="time families of N scales per centre instead of single kernels")
     args = parser.parse_args()
     out = Path("benchmarks/out")
     out.mkdir(parents=True, exist_ok=True)
@@ -79,6 +94,10 @@ def main() -> None:
     w = mesh.vertex_areas
     centres = ([int(c) for c in args.centres.split(",")] if args.centres else
                [int(c) for c in np.random.default_rng(0).integers(0, mesh.n_vertices, 5)])
+    name = args.switch + "_" + args.mesh.replace("/", "_") + (f"_{args.size}" if args.size else "")
+    if args.family:
+        return families(mesh, centres, args.kinds.split(","), args.family, SWITCHES[args.switch],
+                        out / f"bench_start_{name}_family")
     scales = [Fraction(s) for s in args.scales.split(",")]
     switch, rows = SWITCHES[args.switch], []
     for kind in args.kinds.split(","):
@@ -121,9 +140,52 @@ def main() -> None:
                             "support_area_over_t_min": ratio.min(),
                             "support_area_over_t_max": ratio.max()}).reset_index()
     print(summary.to_string(index=False, float_format="%.3g"))
-    name = args.switch + "_" + args.mesh.replace("/", "_") + (f"_{args.size}" if args.size else "")
     write_table(table, out / f"bench_start_{name}.csv")
     write_table(summary, out / f"bench_start_{name}_summary.csv")
+
+
+def families(mesh, centres, kinds, n_scales: int, switch: str, stem: Path) -> None:
+    """The ``--family`` measurement (see the module's docstring) into ``stem``.csv and
+    ``stem``_summary.csv."""
+    scales = list(np.linspace(0.001, 1.0, n_scales))
+    rows, sums = [], []
+    for kind in kinds:
+        for y in centres:
+            t_max = msk.tmax(mesh, y, kind)
+            reference, faer = {}, {}
+            for scale in [s for s in scales if s < 1.0] + [0.25]:
+                problem = qp.kernel_problem(mesh, y, kind, scale * t_max, "nonneg")
+                begin = time.perf_counter()
+                reference[scale] = qp.solve(problem, "clarabel-faer").f
+                faer[scale] = time.perf_counter() - begin
+            cell = {"kind": kind, "centre": y}
+            variants = (("with", True), ("without", False))
+            for variant, on in variants if len(sums) % 4 < 2 else variants[::-1]:
+                setattr(local, switch, on)
+                begin = time.perf_counter()
+                family = msk.kernels(mesh, [y], scales, kind, n_jobs=1, progress=False)[0]
+                seconds = time.perf_counter() - begin
+                setattr(local, switch, True)
+                rows += [cell | {"scale": s, "variant": variant, "seconds": K.seconds,
+                                 "solver": K.solver, "stages": stages(K),
+                                 "max_abs_diff": float(np.abs(K.values - reference[s]).max())
+                                 if s in reference else np.nan} for s, K in zip(scales, family)]
+                whole = sum(K.solver not in ("local", "limit") for K in family)
+                sums.append(cell | {"variant": variant, "family_seconds": seconds,
+                                    "faer_quarter_seconds": faer[0.25],
+                                    "over_faer_quarter": seconds / faer[0.25],
+                                    "faer_family_seconds": sum(faer.values()) - faer[0.25],
+                                    "whole_mesh_kernels": whole,
+                                    "max_abs_diff": max(r["max_abs_diff"] for r in rows[-n_scales:]
+                                                        if np.isfinite(r["max_abs_diff"]))})
+                print(pd.DataFrame(sums[-1:]).to_string(index=False, float_format="%.3g",
+                                                        header=len(sums) == 1), flush=True)
+    summary = pd.DataFrame(sums)
+    print(summary.pivot_table(index="kind", columns="variant",
+                              values=["family_seconds", "over_faer_quarter"],
+                              aggfunc="median").to_string(float_format="%.3g"))
+    write_table(pd.DataFrame(rows), stem.with_name(stem.name + ".csv"))
+    write_table(summary, stem.with_name(stem.name + "_summary.csv"))
 
 
 if __name__ == "__main__":
