@@ -36,8 +36,8 @@ else the kernel of a coarse version of the problem (:mod:`msk.coarse`, about a t
 vertices): its support and signs start the active set, its support at a wider budget, grown, is the
 working set's region; or, along the scales of one centre, the previous kernel's support grown in
 proportion to t, and for B_t over most of the mesh the line through the two previous kernels, its
-unsure vertices settled (:func:`_from_extrapolation`). The only dense matrices are _settle's: the support's rows by at most
-:data:`ZEROS_SETTLED` + 3 columns, and one square of that size.
+unsure vertices settled (:func:`_from_extrapolation`). The only dense matrices are _settle's: the
+support's rows by at most :data:`ZEROS_SETTLED` + 3 columns, and one square of that size.
 """
 
 from __future__ import annotations
