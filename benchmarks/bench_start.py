@@ -8,7 +8,7 @@ The stage (``--switch``) is one of the switches of :mod:`msk.local`:
 - ``unsquared`` (:data:`msk.local.UNSQUARED`): an active-set answer that passes only in units of
   its amplification is solved again on its pattern without squaring the Laplacian, before the
   working set's tight interior-point solve and the whole-mesh fallback;
-- ``extrapolated`` (:data:`msk.local.EXTRAPOLATED`): along the scales of one centre, B_t is first
+- ``extrapolated`` (:data:`msk.local.EXTRAPOLATED`): along the scales of one centre, B_t is also
   tried from the line through the two scales before it, its unsure vertices settled.
 
 On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh corpus), at
