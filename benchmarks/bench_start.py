@@ -7,9 +7,7 @@ The stage (``--switch``) is one of the switches of :mod:`msk.local`:
   the whole-mesh fallback;
 - ``unsquared`` (:data:`msk.local.UNSQUARED`): an active-set answer that passes only in units of
   its amplification is solved again on its pattern without squaring the Laplacian, before the
-  working set's tight interior-point solve and the whole-mesh fallback;
-- ``extrapolated`` (:data:`msk.local.EXTRAPOLATED`): along the scales of one centre, B_t is also
-  tried from the line through the two scales before it, its unsure vertices settled.
+  working set's tight interior-point solve and the whole-mesh fallback.
 
 On the 13K human (or ``--mesh``, a name of :func:`msk.load_mesh` or of the hard-mesh corpus), at
 five centres drawn by ``np.random.default_rng(0)`` (or ``--centres``), P_t and B_t at t_max/256,
@@ -33,15 +31,16 @@ over ``with``). Run from the repository root (about 6 minutes on the human)::
 the files are then named ``MESH_N``.)
 
 With ``--family N``, each centre's family of N scales (t / t_max linear in [0.001, 1], as
-``benchmarks/bench_solvers.py``'s) by :func:`msk.kernels` with the stage and without it, in turn
-first, against whole-mesh ``clarabel-faer`` at each of its scales below 1 (the reference) and at
-t_max/4 (the issue's yardstick: a family in at most twice that). Writes
+``benchmarks/bench_solvers.py``'s, from just above t_min / t_max where that is higher) by
+:func:`msk.kernels` with the stage and without it, in turn first, against whole-mesh
+``clarabel-faer`` at each of its scales below 1 (the reference) and at t_max/4 (the issue's
+yardstick: a family in at most twice that). Writes
 ``bench_start_SWITCH_MESH_family.csv`` (per kernel: kind, centre, scale, variant, seconds, solver,
 stages, largest difference to the reference) and ``..._family_summary.csv`` (per kind, centre and
 variant: the family's wall seconds, over one clarabel-faer kernel at t_max/4, the sum of
 clarabel-faer over the scales, and the kernels that fell to a whole-mesh solver)::
 
-    .venv/bin/python benchmarks/bench_start.py --switch extrapolated --family 20 --kinds biharmonic
+    .venv/bin/python benchmarks/bench_start.py --switch unsquared --family 20 --kinds biharmonic
 """
 
 from __future__ import annotations
@@ -57,12 +56,13 @@ import pandas as pd
 import msk
 from msk import local, qp
 from msk.certificate import SUPPORT_TOL
+from msk.kernel import tmin
 from msk.repro import hard_meshes
 from msk.repro.timing import resized
 from msk.repro.workflow import write_table
 
 KINDS = ["prebiharmonic", "biharmonic"]
-SWITCHES = {"retry": "RETRY_FROM_COARSE", "unsquared": "UNSQUARED", "extrapolated": "EXTRAPOLATED"}
+SWITCHES = {"retry": "RETRY_FROM_COARSE", "unsquared": "UNSQUARED"}
 
 
 def stages(K: msk.Kernel) -> str:
@@ -147,11 +147,13 @@ def main() -> None:
 def families(mesh, centres, kinds, n_scales: int, switch: str, stem: Path) -> None:
     """The ``--family`` measurement (see the module's docstring) into ``stem``.csv and
     ``stem``_summary.csv."""
-    scales = list(np.linspace(0.001, 1.0, n_scales))
     rows, sums = [], []
     for kind in kinds:
         for y in centres:
             t_max = msk.tmax(mesh, y, kind)
+            # from 0.001, or just above the smallest feasible scale where that is higher
+            lowest = max(0.001, 1.01 * tmin(mesh, y, kind) / t_max)
+            scales = list(np.linspace(lowest, 1.0, n_scales))
             reference, faer = {}, {}
             for scale in [s for s in scales if s < 1.0] + [0.25]:
                 problem = qp.kernel_problem(mesh, y, kind, scale * t_max, "nonneg")

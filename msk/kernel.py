@@ -194,23 +194,18 @@ def kernel(mesh, y: int, kind: str, *, scale=None, t=None, solver: str = "auto",
 
 
 def _auto(mesh, y, kind, t, t_max, formulation, start: Kernel | None = None,
-          factor=None, earlier: Kernel | None = None) -> Kernel:
+          factor=None) -> Kernel:
     """``solver="auto"``: the closed form for t >= t_max, else the local solver of
-    :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre, and ``earlier``,
-    one at a smaller budget than ``start``'s, and solving with ``factor``, a
-    :class:`msk.factor.SupportFactor` of the mesh, if given), else Clarabel on the whole mesh (with
-    the faster factoriser for its mesh, :func:`msk.qp.clarabel_for`)."""
+    :mod:`msk.local` (warm-started from ``start``, a kernel of the same centre, and solving with
+    ``factor``, a :class:`msk.factor.SupportFactor` of the mesh, if given), else Clarabel on the
+    whole mesh (with the faster factoriser for its mesh, :func:`msk.qp.clarabel_for`)."""
 
     scale = t / t_max
     if scale >= 1.0:
         return _limit_kernel(mesh, y, kind, t, t_max, formulation)
     problem = qp.kernel_problem(mesh, y, kind, t, formulation)
     found = local.solve(mesh, problem, None if start is None else start.values,
-                        None if start is None else start.t, factor,
-                        None if earlier is None else earlier.values,
-                        None if earlier is None else earlier.t,
-                        start is not None and start.solver == "local"
-                        and local.extrapolated(start.attempts))
+                        None if start is None else start.t, factor)
     if found.f is None:
         return _certified_solve(problem, mesh, kind, scale, t_max, qp.clarabel_for(problem.L),
                                 tried=found.attempts)
@@ -364,7 +359,7 @@ def kernels(mesh, ys, scales, kind: str, *, solver: str = "auto", formulation: s
 
 def _family_member(mesh, task, options) -> list[Kernel]:
     """The kernels of one centre at ``scales``, in their given order; with ``solver="auto"``
-    solved by increasing scale, each starting from the previous two, with one
+    solved by increasing scale, each starting from the previous one, with one
     :class:`msk.factor.SupportFactor` for all."""
     y, scales, t_max = task
     if options["solver"] != "auto":
@@ -374,10 +369,9 @@ def _family_member(mesh, task, options) -> list[Kernel]:
     # the smallest scale by kernel(), which checks the request (scales above it are then valid)
     previous = kernel(mesh, y, options["kind"], scale=scales[order[0]],
                       formulation=options["formulation"], t_max=t_max)
-    done, earlier = {order[0]: previous}, None
+    done = {order[0]: previous}
     factor = SupportFactor(mesh.laplacian, mesh.vertex_areas)
     for j in order[1:]:
-        earlier, previous = previous, _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
-                                            previous.formulation, previous, factor, earlier)
-        done[j] = previous
+        done[j] = previous = _auto(mesh, y, previous.kind, scales[j] * t_max, t_max,
+                                   previous.formulation, previous, factor)
     return [done[j] for j in range(len(scales))]

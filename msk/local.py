@@ -35,16 +35,14 @@ region: the smallest ring of y whose area is :data:`START_AREA` times t where th
 else the kernel of a coarse version of the problem (:mod:`msk.coarse`, about a tenth of the
 vertices): its support and signs start the active set, its support at a wider budget, grown, is the
 working set's region; or, along the scales of one centre, the previous kernel's support grown in
-proportion to t, and for B_t over most of the mesh the line through the two previous kernels, its
-unsure vertices settled (:func:`_from_extrapolation`). The only dense matrices are _settle's: the
-support's rows by at most :data:`ZEROS_SETTLED` + 3 columns, and one square of that size.
+proportion to t. The only dense matrices are _settle's: the support's rows by at most
+:data:`ZEROS_SETTLED` + 3 columns, and one square of that size.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from functools import partial
 
 import numpy as np
 import scipy.sparse as sp
@@ -71,14 +69,6 @@ PREDICT_FROM = 5000
 # from 1.41 s to 0.49 s there (whole-mesh clarabel-faer 1.30 s), and where it is not needed it does
 # not run
 RETRY_FROM_COARSE = True
-# along the scales of one centre, B_t from the two scales before it (_from_extrapolation): their
-# line through t gives the sign pattern but where the two differ, the line changes sign or the
-# last kernel is zero; those vertices and their ring (at most ZEROS_SETTLED) are settled
-# (_settle), then each change of the step (_by_settling). On the 13K human the middle scales of a
-# B_t family (a start region over LARGE of the mesh, below LIMIT_FROM or where the limit's start
-# cycles) otherwise fell to whole-mesh Clarabel (benchmarks/bench_start.py --switch extrapolated
-# --family 20)
-EXTRAPOLATED = True
 # an active-set answer that passes only in units of its amplification is solved again on its
 # pattern without squaring the Laplacian (_unsquared); on the 13K human the B_t kernels near t_max
 # are such answers, which otherwise went to whole-mesh Clarabel (benchmarks/bench_start.py
@@ -186,9 +176,7 @@ class LocalSolution:
 
 
 def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
-          start_t: float | None = None, factor: SupportFactor | None = None,
-          earlier: np.ndarray | None = None, earlier_t: float | None = None,
-          extrapolate_first: bool = False) -> LocalSolution:
+          start_t: float | None = None, factor: SupportFactor | None = None) -> LocalSolution:
     """The kernel of ``problem`` by the active set (where it fails from the ring start, once more
     from the coarse kernel's support: :data:`RETRY_FROM_COARSE`), then the working set; ``f`` is
     None (and ``certificate`` None) if neither certifies, with the attempts made. A start region
@@ -205,12 +193,6 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     start_t : float, the budget of ``start``
     factor : a :class:`msk.factor.SupportFactor` of ``problem.L`` and ``problem.w`` to reuse (the
         scales of one centre share one: neighbouring scales' supports differ at their edges)
-    earlier : (n,) float, optional, a kernel of the same centre at the budget ``earlier_t`` below
-        ``start_t``: with ``start``, B_t on a large start region is also tried from their
-        extrapolation to t (:func:`_from_extrapolation`), after the limit's start and ADMM's
-    earlier_t : float, the budget of ``earlier``
-    extrapolate_first : try the extrapolation before the others (``start`` was solved from its
-        own: :func:`extrapolated`)
     """
     begin = time.perf_counter()
     region, signs, predicted = start_region(mesh, problem, start, start_t)
@@ -225,17 +207,8 @@ def solve(mesh, problem: qp.Problem, start: np.ndarray | None = None,
     # B_t whose coarse kernel covers a third of the mesh or more: from ADMM's zeros
     band = (exact and problem.zero_mean and predicted and region.sum() >= SPLIT_FROM * problem.n
             and well_shaped(problem))
-    # along a family, B_t from the two scales before it where the limit's start and ADMM's do not
-    # settle (the extrapolation's settling costs more than they do where they converge); first
-    # where it solved the last scale (a failed limit start costs more than the settling, and
-    # leaves the factor on a support far from the kernel's)
-    along = (EXTRAPOLATED and large and exact and problem.zero_mean and earlier is not None
-             and start is not None and earlier_t < start_t < problem.t)
-    stages = [(_from_limit, large and exact), (_by_splitting, band),
-              (partial(_from_extrapolation, earlier=(earlier, earlier_t), last=(start, start_t)),
-               along)]
     attempts = []
-    for stage, tried in stages[-1:] + stages[:-1] if extrapolate_first else stages:
+    for stage, tried in ((_from_limit, large and exact), (_by_splitting, band)):
         if tried:
             found = stage(mesh, problem, factor, begin, attempts)
             if found.f is not None:
@@ -358,55 +331,6 @@ def _from_limit(mesh, problem: qp.Problem, factor, begin, attempts) -> LocalSolu
                                  seconds=time.perf_counter() - begin, attempts=attempts)
     return LocalSolution(f=None, certificate=None, method="none",
                          seconds=time.perf_counter() - begin, attempts=attempts)
-
-
-def _from_extrapolation(mesh, problem: qp.Problem, factor, begin, attempts, *, earlier,
-                        last) -> LocalSolution:
-    """B_t from the kernels of the same centre at two budgets below t, ``earlier`` and ``last``
-    (each a pair of the (n,) kernel and its budget): the line through them at t gives the sign
-    pattern, except where it is unsure (the two kernels' signs differ, the line's differs from
-    the last's, or the last is zero) and on those vertices' ring. Those are settled exactly
-    (:func:`_settle`, at most :data:`ZEROS_SETTLED` of them, the line's signs kept elsewhere),
-    then each change of the active set's step (:func:`_by_settling`). f None if the unsure set is
-    larger or it does not certify, with ``attempts`` and the one made (none if the set was too
-    large).
-
-    Where B_t is nonzero at almost every vertex (the middle scales of a family on the 13K human)
-    only its sign pattern moves from scale to scale, by a few vertices along its nodal lines: the
-    plain active set cycles over those even from this start, and the start regions of the other
-    stages are far from it (the limit's, the coarse kernel's)."""
-    (f0, t0), (f1, t1) = earlier, last
-    line = f1 + (problem.t - t1) / (t1 - t0) * (f1 - f0)
-    p0, p1, pe = (np.sign(np.where(np.abs(f) > SUPPORT_TOL, f, 0.0)) for f in (f0, f1, line))
-    free = _rings(mesh, (p0 != p1) | (pe != p1) | (p1 == 0), 1)
-    free[problem.y] = False
-    if free.sum() > ZEROS_SETTLED:
-        return LocalSolution(f=None, certificate=None, method="none",
-                             seconds=time.perf_counter() - begin, attempts=attempts)
-    started = time.perf_counter()
-    factor = SupportFactor(problem.L, problem.w) if factor is None else factor
-    info = {"method": "active-set", "start": "extrapolation", "iterations": 0, "seconds": 0.0,
-            "settled": int(free.sum())}
-    active = (pe != 0) | free
-    active[problem.y] = True
-    settled = _settle(problem, active, np.where(pe != 0, pe, p1), free, factor,
-                      keep=free.sum() > SETTLE_MAX)
-    f = None if settled is None else _by_settling(mesh, problem, *settled, factor, info)
-    cert = certify_problem(problem, f) if f is not None else None
-    attempts = attempts + [info | {"seconds": time.perf_counter() - started,
-                                   "worst_residual": cert.worst if cert else np.inf}]
-    f, cert, stands = _unsquared(problem, f, cert, attempts)
-    return LocalSolution(f=f if stands else None, certificate=cert if stands else None,
-                         method="active-set" if stands else "none",
-                         seconds=time.perf_counter() - begin, attempts=attempts)
-
-
-def extrapolated(attempts: list) -> bool:
-    """Whether a local solution's ``attempts`` end with a certified :func:`_from_extrapolation`
-    (and its :func:`_unsquared` solve)."""
-    staged = [a for a in attempts if "start" in a]
-    return bool(staged) and staged[-1]["start"] == "extrapolation" and np.isfinite(
-        staged[-1]["worst_residual"])
 
 
 def well_shaped(problem: qp.Problem) -> bool:

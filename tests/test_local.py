@@ -1,7 +1,5 @@
 """The local solver (solver="auto", msk.local) against Clarabel on the whole mesh."""
 
-from functools import partial
-
 import numpy as np
 import pytest
 
@@ -337,48 +335,3 @@ def test_strongest_keeps_the_highest_scores():
     few = local._strongest(chosen, score, 0.01)          # at least MIN_CHANGES
     assert few.sum() == local.MIN_CHANGES
     assert np.array_equal(local._strongest(chosen, score, 1.0), chosen)
-
-
-def test_a_biharmonic_family_settles_its_middle_scales_from_the_two_before(meshes, monkeypatch):
-    """On the cow (stiff: no ADMM band), B_t at 20 scales from 0.01 to t_max at its vertex 0. At
-    the middle scales the start region is over LARGE of the mesh and the limit's start does not
-    settle: without the extrapolation they fall to a whole-mesh solver. With it, at least five of
-    them are local, from the line through the two scales before (its unsure vertices settled),
-    and every kernel solved so is certified and within 1e-6 of whole-mesh Clarabel."""
-    mesh, y = meshes["cow"], 0
-    scales = list(np.linspace(0.01, 1.0, 20))
-    monkeypatch.setattr(local, "EXTRAPOLATED", False)
-    without = kernels(mesh, [y], scales, "biharmonic", n_jobs=1, progress=False)[0]
-    whole = [j for j, k in enumerate(without) if k.solver not in ("local", "limit")]
-    assert len(whole) >= 5
-    assert not any(local.extrapolated(k.attempts) for k in without)
-    monkeypatch.setattr(local, "EXTRAPOLATED", True)
-    family = kernels(mesh, [y], scales, "biharmonic", n_jobs=1, progress=False)[0]
-    settled = [j for j, k in enumerate(family) if local.extrapolated(k.attempts)]
-    assert len(set(settled) & set(whole)) >= 5
-    assert sum(k.solver not in ("local", "limit") for k in family) <= len(whole) - 5
-    for j in settled:
-        k = family[j]
-        assert k.solver == "local" and k.certificate.passed
-        reference = kernel(mesh, y, "biharmonic", t=k.t, t_max=k.t_max, solver="clarabel")
-        assert np.abs(k.values - reference.values).max() <= 1e-6
-
-
-def test_the_extrapolation_is_not_tried_where_too_many_vertices_are_unsure(meshes, monkeypatch):
-    """From the exact kernels at 0.4 and 0.45 t_max on the cow, the kernel at 0.5 t_max comes back
-    (to 1e-6 of Clarabel's) by settling the vertices where their line is unsure; with
-    ZEROS_SETTLED below that count, the stage makes no attempt and returns no kernel."""
-    mesh, y = meshes["cow"], 0
-    t_max = tmax(mesh, y, "biharmonic")
-    f0, f1, f2 = (kernel(mesh, y, "biharmonic", scale=s, solver="clarabel").values
-                  for s in (0.4, 0.45, 0.5))
-    problem = qp.kernel_problem(mesh, y, "biharmonic", 0.5 * t_max)
-    stage = partial(local._from_extrapolation, earlier=(f0, 0.4 * t_max), last=(f1, 0.45 * t_max))
-    found = stage(mesh, problem, None, 0.0, [])
-    assert found.f is not None and found.certificate.passed
-    assert np.abs(found.f - f2).max() <= 1e-6
-    settled = found.attempts[0]["settled"]
-    assert found.attempts[0]["start"] == "extrapolation" and 0 < settled < mesh.n_vertices / 4
-    monkeypatch.setattr(local, "ZEROS_SETTLED", settled - 1)
-    skipped = stage(mesh, problem, None, 0.0, [])
-    assert skipped.f is None and skipped.attempts == []
