@@ -28,8 +28,10 @@ mesh's Laplacian, areas and adjacency are built before timing. Run from the repo
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
 import tracemalloc
+from concurrent.futures import ProcessPoolExecutor
 from fractions import Fraction
 from pathlib import Path
 
@@ -72,7 +74,7 @@ def main() -> None:
     if args.memory:
         path = out / "bench_solvers_extra.csv"
         kept = pd.read_csv(path) if path.exists() else pd.DataFrame({"measure": []})
-        rows = pd.DataFrame(_memory(bunny, centres[0], quick=args.quick))
+        rows = pd.DataFrame(_memory(centres[0], quick=args.quick))
         pd.concat([kept[kept.measure != "memory"], rows]).to_csv(path, index=False)
         print(rows.to_markdown(index=False, floatfmt=".4g"))
         return
@@ -102,7 +104,7 @@ def main() -> None:
 
     extra = []
     for measure in (lambda: _refinement(bunny, centres[0]),
-                    lambda: _memory(bunny, centres[0], quick=args.quick),
+                    lambda: _memory(centres[0], quick=args.quick),
                     lambda: _family(bunny, centres[0], table, 5 if args.quick else 20)):
         extra += measure()
         pd.DataFrame(extra).to_csv(out / "bench_solvers_extra.csv", index=False)
@@ -279,32 +281,43 @@ def _refinement(mesh, y) -> list[dict]:
     return rows
 
 
-def _memory(bunny, y, *, quick: bool) -> list[dict]:
-    """Peak memory of one kernel: the process's peak resident size during it (VmHWM, Linux, reset
-    through /proc/self/clear_refs), its rise above the resident size before it, and the peak of
-    the allocations Python sees (tracemalloc: numpy and scipy arrays, not the solvers' own)."""
-    fine = _prepared(_subdivided(bunny))
-    cases = [(bunny, "auto", 1 / 256), (bunny, "auto", 1 / 16), (fine, "auto", 1 / 256)]
+def _memory(y, *, quick: bool) -> list[dict]:
+    """Peak memory of one kernel, each in a fresh (spawned) process, so that memory this process
+    freed earlier, still resident, cannot hide it: the rise of that process's peak resident size
+    during the kernel (VmHWM, Linux, reset through /proc/self/clear_refs) above its resident size
+    before it (mesh and operators built), and the peak of the allocations Python sees
+    (tracemalloc: numpy and scipy arrays, not the solvers' own)."""
+    cases = [("bunny", kind, "auto", scale) for kind in KINDS for scale in (1 / 256, 1 / 16, 1 / 4)]
+    cases += [("bunny-subdivided", "prebiharmonic", "auto", 1 / 256)]
     if not quick:
-        cases += [(bunny, "clarabel", 1 / 256), (bunny, "clarabel", 1 / 16),
-                  (bunny, "clarabel-faer", 1 / 16)]
+        cases += [("bunny", "prebiharmonic", "clarabel", 1 / 16)]
+        cases += [("bunny", kind, "clarabel-faer", 1 / 16) for kind in KINDS]
     rows = []
-    for mesh, solver, scale in cases:
-        mesh.laplacian.multiply(mesh.laplacian)    # warm what the certificate builds
-        t_max = tmax(mesh, y, "prebiharmonic")
-        Path("/proc/self/clear_refs").write_text("5")
-        base = _status_kib("VmRSS")
-        tracemalloc.start()
-        kernel(mesh, y, "prebiharmonic", scale=scale, solver=solver, t_max=t_max)
-        traced = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        peak = _status_kib("VmHWM")
-        rows.append({"measure": "memory", "kind": "prebiharmonic", "centre": y,
-                     "mesh": mesh.name, "mesh_vertices": mesh.n_vertices, "solver": solver,
-                     "scale": scale, "baseline_MiB": base / 1024, "peak_MiB": peak / 1024,
-                     "solve_MiB": (peak - base) / 1024, "tracemalloc_peak_MiB": traced / 2**20})
+    for case in cases:
+        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+            rows.append(pool.submit(_memory_of, y, *case).result())
         print(rows[-1], flush=True)
     return rows
+
+
+def _memory_of(y: int, mesh_name: str, kind: str, solver: str, scale: float) -> dict:
+    """One row of :func:`_memory`, in the process that runs it."""
+    mesh = _prepared(msk.load_mesh("bunny"))
+    if mesh_name != "bunny":
+        mesh = _prepared(_subdivided(mesh))
+    mesh.laplacian.multiply(mesh.laplacian)    # warm what the certificate builds
+    t_max = tmax(mesh, y, kind)
+    Path("/proc/self/clear_refs").write_text("5")
+    base = _status_kib("VmRSS")
+    tracemalloc.start()
+    kernel(mesh, y, kind, scale=scale, solver=solver, t_max=t_max)
+    traced = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    peak = _status_kib("VmHWM")
+    return {"measure": "memory", "kind": kind, "centre": y, "mesh": mesh.name,
+            "mesh_vertices": mesh.n_vertices, "solver": solver, "scale": scale,
+            "baseline_MiB": base / 1024, "peak_MiB": peak / 1024,
+            "solve_MiB": (peak - base) / 1024, "tracemalloc_peak_MiB": traced / 2**20}
 
 
 def _status_kib(field: str) -> int:
